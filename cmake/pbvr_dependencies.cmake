@@ -1,0 +1,15 @@
+# Every dependency is a Debian 12 package that `./pbvr.sh setup` installs.
+find_package(ZLIB REQUIRED)
+find_package(pugixml CONFIG REQUIRED)
+find_package(nlohmann_json 3 CONFIG REQUIRED)
+find_package(glm CONFIG REQUIRED)
+find_package(TBB CONFIG REQUIRED)
+find_package(Threads REQUIRED)
+if(PBVR_WITH_OPENVDB)
+  find_package(OpenVDB MODULE REQUIRED)   # cmake/FindOpenVDB.cmake
+endif()
+if(PBVR_BUILD_TESTS)
+  find_package(GTest REQUIRED)
+endif()
+find_program(PBVR_GLSLANG_VALIDATOR glslangValidator REQUIRED
+  DOC "glslangValidator (Debian package glslang-tools) compiles shaders/ to SPIR-V")

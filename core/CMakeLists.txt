@@ -1,0 +1,26 @@
+# pbvr_core: mesh model, geometry, readers and writers. No Vulkan, no MPI.
+add_library(pbvr_core STATIC
+  status.cpp
+  array.cpp
+  cell_type.cpp
+  mesh.cpp
+  geometry.cpp
+  validate.cpp
+  merge.cpp
+  structured.cpp
+  io/parse.cpp
+  io/codec.cpp
+  io/cells.cpp
+  io/pieces.cpp
+  io/vtk_xml.cpp
+  io/vtk_legacy.cpp
+  io/readers.cpp
+  io/writers.cpp)
+pbvr_target(pbvr_core)
+set_target_properties(pbvr_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
+target_link_libraries(pbvr_core PUBLIC glm::glm TBB::tbb PRIVATE ZLIB::ZLIB pugixml::pugixml)
+if(PBVR_WITH_OPENVDB)
+  target_sources(pbvr_core PRIVATE io/vdb.cpp)
+  target_link_libraries(pbvr_core PRIVATE OpenVDB::openvdb)
+  target_compile_definitions(pbvr_core PUBLIC PBVR_WITH_OPENVDB)
+endif()

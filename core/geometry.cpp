@@ -1,0 +1,191 @@
+#include "core/geometry.h"
+
+#include <array>
+#include <cmath>
+
+#include <glm/geometric.hpp>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/parallel_reduce.h>
+
+namespace pbvr::core {
+
+namespace {
+
+using glm::dvec3;
+
+// 2-point Gauss-Legendre on [0, 1]: exact for polynomials of degree 3 per variable.
+constexpr double kGaussLo = 0.5 - 0.28867513459481288225;  // 0.5 - 0.5/sqrt(3)
+constexpr double kGaussHi = 0.5 + 0.28867513459481288225;
+constexpr std::array<double, 2> kGauss2 = {kGaussLo, kGaussHi};
+
+dvec3 bilinear(const dvec3& q0, const dvec3& q1, const dvec3& q2, const dvec3& q3, double u, double v) {
+  return (1 - u) * (1 - v) * q0 + u * (1 - v) * q1 + u * v * q2 + (1 - u) * v * q3;
+}
+
+// x_u x x_v of the bilinear patch q0 q1 q2 q3 at (u, v).
+dvec3 bilinear_normal(const dvec3& q0, const dvec3& q1, const dvec3& q2, const dvec3& q3, double u, double v) {
+  const dvec3 du = (1 - v) * (q1 - q0) + v * (q2 - q3);
+  const dvec3 dv = (1 - u) * (q3 - q0) + u * (q2 - q1);
+  return glm::cross(du, dv);
+}
+
+// Integral of (x - c) . n dA over one face, n the outward normal (right-hand rule).
+double face_flux(const Face& face, std::span<const dvec3> p, const dvec3& c) {
+  const dvec3 a = p[face.nodes[0]] - c, b = p[face.nodes[1]] - c, d = p[face.nodes[2]] - c;
+  if (face.count == 3) return 0.5 * glm::dot(a, glm::cross(b - a, d - a));
+  const dvec3 e = p[face.nodes[3]] - c;
+  double flux = 0.0;
+  for (double u : kGauss2) {
+    for (double v : kGauss2) flux += glm::dot(bilinear(a, b, d, e, u, v), bilinear_normal(a, b, d, e, u, v));
+  }
+  return 0.25 * flux;
+}
+
+// Gauss 3x3 on [0, 1]: nodes and weights.
+constexpr std::array<double, 3> kGauss3x = {0.11270166537925831148, 0.5, 0.88729833462074168852};
+constexpr std::array<double, 3> kGauss3w = {5.0 / 18.0, 8.0 / 18.0, 5.0 / 18.0};
+
+double patch_area(const dvec3& q0, const dvec3& q1, const dvec3& q2, const dvec3& q3, double u0, double u1,
+                  double v0, double v1) {
+  double sum = 0.0;
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) {
+      const double u = u0 + (u1 - u0) * kGauss3x[i], v = v0 + (v1 - v0) * kGauss3x[j];
+      sum += kGauss3w[i] * kGauss3w[j] * glm::length(bilinear_normal(q0, q1, q2, q3, u, v));
+    }
+  }
+  return sum * (u1 - u0) * (v1 - v0);
+}
+
+// Adaptive: split into four until the split changes the estimate by < tol.
+double adaptive_area(const dvec3& q0, const dvec3& q1, const dvec3& q2, const dvec3& q3, double u0, double u1,
+                     double v0, double v1, double whole, double tol, int depth) {
+  const double um = 0.5 * (u0 + u1), vm = 0.5 * (v0 + v1);
+  const double a = patch_area(q0, q1, q2, q3, u0, um, v0, vm), b = patch_area(q0, q1, q2, q3, um, u1, v0, vm);
+  const double c = patch_area(q0, q1, q2, q3, u0, um, vm, v1), d = patch_area(q0, q1, q2, q3, um, u1, vm, v1);
+  const double split = a + b + c + d;
+  if (depth == 0 || std::abs(split - whole) <= tol) return split;
+  const double t = 0.25 * tol;
+  return adaptive_area(q0, q1, q2, q3, u0, um, v0, vm, a, t, depth - 1) +
+         adaptive_area(q0, q1, q2, q3, um, u1, v0, vm, b, t, depth - 1) +
+         adaptive_area(q0, q1, q2, q3, u0, um, vm, v1, c, t, depth - 1) +
+         adaptive_area(q0, q1, q2, q3, um, u1, vm, v1, d, t, depth - 1);
+}
+
+}  // namespace
+
+double signed_volume(CellType type, std::span<const dvec3> p) {
+  if (type == CellType::tetra) return glm::dot(glm::cross(p[1] - p[0], p[2] - p[0]), p[3] - p[0]) / 6.0;
+  const auto faces = cell_faces(type);
+  if (faces.empty()) return 0.0;
+  dvec3 c(0.0);
+  const int n = nodes_per_cell(type);
+  for (int k = 0; k < n; ++k) c += p[k];
+  c /= static_cast<double>(n);
+  double flux = 0.0;
+  for (const Face& face : faces) flux += face_flux(face, p, c);
+  return flux / 3.0;
+}
+
+double area(CellType type, std::span<const dvec3> p) {
+  if (type == CellType::triangle) return 0.5 * glm::length(glm::cross(p[1] - p[0], p[2] - p[0]));
+  if (type != CellType::quad) return 0.0;
+  const double whole = patch_area(p[0], p[1], p[2], p[3], 0, 1, 0, 1);
+  return adaptive_area(p[0], p[1], p[2], p[3], 0, 1, 0, 1, whole, 1e-13 * whole, 8);
+}
+
+double measure(CellType type, std::span<const dvec3> p) {
+  switch (dimension(type)) {
+    case 3: return std::abs(signed_volume(type, p));
+    case 2: return area(type, p);
+    case 1: return glm::length(p[1] - p[0]);
+    default: return 0.0;
+  }
+}
+
+double max_edge_length(CellType type, std::span<const dvec3> p) {
+  double longest = 0.0;
+  for (const Edge& e : cell_edges(type)) longest = std::max(longest, glm::length(p[e[1]] - p[e[0]]));
+  return longest;
+}
+
+int gather_cell_points(const MeshView& mesh, std::int64_t cell, std::span<dvec3, kMaxCellNodes> out) {
+  std::array<std::int64_t, kMaxCellNodes> ids{};
+  const int n = mesh.cell_nodes(cell, ids);
+  for (int k = 0; k < n; ++k) out[k] = mesh.point(ids[k]);
+  return n;
+}
+
+std::vector<double> cell_measures(const MeshView& mesh) {
+  std::vector<double> out(mesh.cell_count);
+  tbb::parallel_for(tbb::blocked_range<std::int64_t>(0, mesh.cell_count, 4096), [&](const auto& range) {
+    std::array<dvec3, kMaxCellNodes> p;
+    for (std::int64_t e = range.begin(); e != range.end(); ++e) {
+      const CellType type = mesh.cell_type(e);
+      const int n = gather_cell_points(mesh, e, p);
+      const std::span<const dvec3> pts(p.data(), n);
+      out[e] = dimension(type) == 3 ? signed_volume(type, pts) : measure(type, pts);
+    }
+  });
+  return out;
+}
+
+std::vector<double> node_volumes(const MeshView& mesh, std::span<const double> measures, NodeVolume kind,
+                                 int dim) {
+  std::vector<double> v(mesh.node_count, 0.0);
+  std::array<std::int64_t, kMaxCellNodes> ids{};
+  for (std::int64_t e = 0; e < mesh.cell_count; ++e) {
+    const CellType type = mesh.cell_type(e);
+    if (dimension(type) != dim) continue;
+    const int n = mesh.cell_nodes(e, ids);
+    const double share = kind == NodeVolume::claim ? std::abs(measures[e]) : std::abs(measures[e]) / n;
+    for (int k = 0; k < n; ++k) v[ids[k]] += share;
+  }
+  return v;
+}
+
+void Bounds::extend(const dvec3& p) {
+  if (empty) {
+    lo = hi = p;
+    empty = false;
+    return;
+  }
+  lo = glm::min(lo, p);
+  hi = glm::max(hi, p);
+}
+
+double Bounds::diagonal() const { return empty ? 0.0 : glm::length(hi - lo); }
+
+Bounds bounds(const MeshView& mesh) {
+  Bounds b;
+  for (std::int64_t i = 0; i < mesh.node_count; ++i) b.extend(mesh.point(i));
+  return b;
+}
+
+double mean_edge_length(const MeshView& mesh) {
+  struct Sum {
+    double length = 0.0;
+    std::int64_t count = 0;
+  };
+  const Sum total = tbb::parallel_deterministic_reduce(
+      tbb::blocked_range<std::int64_t>(0, mesh.cell_count, 4096), Sum{},
+      [&](const auto& range, Sum s) {
+        std::array<dvec3, kMaxCellNodes> p;
+        for (std::int64_t e = range.begin(); e != range.end(); ++e) {
+          const CellType type = mesh.cell_type(e);
+          gather_cell_points(mesh, e, p);
+          for (const Edge& edge : cell_edges(type)) s.length += glm::length(p[edge[1]] - p[edge[0]]);
+          s.count += static_cast<std::int64_t>(cell_edges(type).size());
+        }
+        return s;
+      },
+      [](Sum a, const Sum& b) {
+        a.length += b.length;
+        a.count += b.count;
+        return a;
+      });
+  return total.count == 0 ? 0.0 : total.length / static_cast<double>(total.count);
+}
+
+}  // namespace pbvr::core

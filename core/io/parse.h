@@ -1,0 +1,67 @@
+// Helpers shared by the readers. Parsing code throws ParseError internally; every public reader
+// catches it (and std::bad_alloc) at its entry and returns a Status naming the file, so nothing
+// is thrown across the core/io boundary.
+#pragma once
+
+#include <charconv>
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <string_view>
+#include <utility>
+
+#include "core/status.h"
+
+namespace pbvr::core::io {
+
+struct ParseError {
+  Code code;
+  std::string message;
+};
+
+[[noreturn]] inline void fail(Code code, std::string message) { throw ParseError{code, std::move(message)}; }
+[[noreturn]] inline void fail(std::string message) { fail(Code::io_error, std::move(message)); }
+
+// Runs `body` (returning Result<T>), turning ParseError and allocation failure into a Status
+// prefixed with `file`.
+template <class F>
+auto guarded(const std::string& file, F&& body) -> decltype(body()) {
+  try {
+    return body();
+  } catch (const ParseError& e) {
+    return error(e.code, DataLoc{.file = file}, e.message);
+  } catch (const std::bad_alloc&) {
+    return error(Code::out_of_memory, DataLoc{.file = file}, "out of memory while reading");
+  } catch (const std::length_error&) {
+    return error(Code::out_of_memory, DataLoc{.file = file}, "array too large while reading");
+  }
+}
+
+// The whole file. Errors name the file and the OS reason.
+Result<std::string> read_file(const std::filesystem::path& path);
+
+// a * b * c with overflow checks: fails with `what` in the message.
+std::int64_t checked_product(std::int64_t a, std::int64_t b, std::int64_t c, std::string_view what);
+
+// Full-token number parsing; false when `token` is not entirely a number of that kind.
+bool parse_number(std::string_view token, double& out);
+bool parse_number(std::string_view token, std::int64_t& out);
+bool parse_number(std::string_view token, std::uint64_t& out);
+
+// Splits on ASCII whitespace, one token at a time.
+class Tokenizer {
+ public:
+  explicit Tokenizer(std::string_view text, std::size_t pos = 0) : text_(text), pos_(pos) {}
+  // The next token, or an empty view at the end.
+  std::string_view next();
+  bool at_end();
+  std::size_t position() const { return pos_; }
+  void seek(std::size_t pos) { pos_ = pos; }
+  std::string_view text() const { return text_; }
+
+ private:
+  std::string_view text_;
+  std::size_t pos_;
+};
+
+}  // namespace pbvr::core::io

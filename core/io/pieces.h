@@ -1,0 +1,18 @@
+// Combining the pieces of a partitioned file (.pvtu pieces, .pvd parts, multi-piece .vtu).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "core/mesh.h"
+
+namespace pbvr::core::io {
+
+// One mesh from several: node ids are offset, fields must agree by name, association and
+// component count (values are widened to float64 where the pieces' types differ). With
+// drop_ghost_cells, cells marked DUPLICATECELL (they are real cells of another piece) are left
+// out and counted in a note. Throws ParseError naming the piece on a mismatch.
+Mesh combine_pieces(std::vector<Mesh> pieces, const std::vector<std::string>& piece_names, bool drop_ghost_cells,
+                    std::vector<std::string>& notes);
+
+}  // namespace pbvr::core::io

@@ -1,0 +1,52 @@
+#include "examples/cli/args.h"
+
+namespace pbvr::cli {
+
+std::optional<std::string> Args::get(std::string_view name) const {
+  const auto it = options.find(name);
+  if (it == options.end() || it->second.empty()) return std::nullopt;
+  return it->second.back();
+}
+
+std::vector<std::string> Args::all(std::string_view name) const {
+  const auto it = options.find(name);
+  return it == options.end() ? std::vector<std::string>{} : it->second;
+}
+
+core::Result<Args> parse_args(std::span<char* const> argv, std::span<const OptionSpec> specs, std::string_view command) {
+  Args args;
+  for (std::size_t i = 0; i < argv.size(); ++i) {
+    const std::string_view token = argv[i];
+    if (token.size() < 3 || token.substr(0, 2) != "--") {
+      args.positional.emplace_back(token);
+      continue;
+    }
+    std::string_view name = token.substr(2);
+    std::optional<std::string> inline_value;
+    if (const auto eq = name.find('='); eq != std::string_view::npos) {
+      inline_value = std::string(name.substr(eq + 1));
+      name = name.substr(0, eq);
+    }
+    const OptionSpec* spec = nullptr;
+    for (const auto& s : specs) {
+      if (s.name == name) spec = &s;
+    }
+    if (spec == nullptr) return core::error(core::Code::invalid_argument, core::cat("unknown option --", name, " for 'pbvr ", command, "'"));
+    auto& values = args.options[std::string(name)];
+    if (!spec->takes_value) {
+      if (inline_value) return core::error(core::Code::invalid_argument, core::cat("--", name, " takes no value"));
+      values.emplace_back();
+      continue;
+    }
+    if (inline_value) {
+      values.push_back(*inline_value);
+    } else if (i + 1 < argv.size()) {
+      values.emplace_back(argv[++i]);
+    } else {
+      return core::error(core::Code::invalid_argument, core::cat("--", name, " needs a value"));
+    }
+  }
+  return args;
+}
+
+}  // namespace pbvr::cli

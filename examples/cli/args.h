@@ -1,0 +1,32 @@
+// Command-line parsing for the pbvr subcommands: "--name value", "--name=value", flags, and
+// positional arguments; unknown options are errors.
+#pragma once
+
+#include <map>
+#include <optional>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "core/status.h"
+
+namespace pbvr::cli {
+
+struct OptionSpec {
+  std::string_view name;  // without the leading "--"
+  bool takes_value;
+};
+
+struct Args {
+  std::vector<std::string> positional;
+  std::map<std::string, std::vector<std::string>, std::less<>> options;
+
+  bool has(std::string_view name) const { return options.find(name) != options.end(); }
+  std::optional<std::string> get(std::string_view name) const;
+  std::vector<std::string> all(std::string_view name) const;
+};
+
+core::Result<Args> parse_args(std::span<char* const> argv, std::span<const OptionSpec> specs, std::string_view command);
+
+}  // namespace pbvr::cli

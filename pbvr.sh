@@ -1,0 +1,106 @@
+#!/usr/bin/env bash
+# pbvr's one entry point on a fresh Debian 12 machine:
+#   ./pbvr.sh setup   install every Debian package the build and the tests need (idempotent)
+#   ./pbvr.sh build   configure and build into build/ (the CLI is build/bin/pbvr)
+#   ./pbvr.sh demo    build, then run the main job on shipped data and print where the output is
+#   ./pbvr.sh test    build with warnings as errors and run the whole suite, then again under
+#                     AddressSanitizer + UndefinedBehaviorSanitizer (build-asan/)
+set -euo pipefail
+
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
+JOBS="${PBVR_JOBS:-$(nproc)}"
+DATA="${PBVR_DATA_DIR:-$ROOT/../shared/data}"
+
+PACKAGES=(
+  cmake ninja-build g++ pkg-config
+  libvulkan-dev mesa-vulkan-drivers vulkan-validationlayers vulkan-tools glslang-tools
+  libglm-dev libopenvdb-dev libboost-dev libopenexr-dev libtbb-dev zlib1g-dev
+  libpugixml-dev nlohmann-json3-dev libgtest-dev
+  libopenmpi-dev openmpi-bin gfortran
+  python3-vtk9 python3-numpy
+)
+
+log() { printf 'pbvr.sh: %s\n' "$*" >&2; }
+
+missing_packages() {
+  local p
+  for p in "${PACKAGES[@]}"; do
+    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || printf '%s\n' "$p"
+  done
+}
+
+cmd_setup() {
+  local missing
+  missing="$(missing_packages)"
+  [[ -z "$missing" ]] && return 0
+  # shellcheck disable=SC2086
+  local list="$(echo $missing)"
+  local sudo=()
+  if [[ "$(id -u)" -ne 0 ]]; then
+    if command -v sudo >/dev/null 2>&1; then
+      sudo=(sudo)
+    else
+      log "missing packages: $list"
+      log "run as root: apt-get update && apt-get install -y $list"
+      exit 1
+    fi
+  fi
+  log "installing: $list"
+  local logfile
+  logfile="$(mktemp /tmp/pbvr-setup.XXXXXX.log)"
+  if ! { "${sudo[@]}" apt-get update -qq && DEBIAN_FRONTEND=noninteractive "${sudo[@]}" apt-get install -y -qq --no-install-recommends $list; } >"$logfile" 2>&1; then
+    tail -n 30 "$logfile" >&2
+    log "package installation failed (full log: $logfile)"
+    exit 1
+  fi
+  rm -f "$logfile"
+}
+
+# configure_and_build DIR [cmake args...]
+configure_and_build() {
+  local dir="$1"
+  shift
+  cmd_setup
+  if [[ ! -f "$dir/build.ninja" ]]; then
+    cmake -S "$ROOT" -B "$dir" -G Ninja -DPBVR_DATA_DIR="$DATA" "$@" >/dev/null
+  else
+    cmake "$dir" -DPBVR_DATA_DIR="$DATA" "$@" >/dev/null
+  fi
+  cmake --build "$dir" -j "$JOBS"
+}
+
+cmd_build() { configure_and_build "$ROOT/build" -DCMAKE_BUILD_TYPE=Release "$@"; }
+
+cmd_demo() {
+  cmd_build
+  local out="$ROOT/out/demo"
+  mkdir -p "$out"
+  local pbvr="$ROOT/build/bin/pbvr"
+  "$pbvr" info "$DATA/vtk/bluntfin_tets.vtu"
+  echo
+  "$pbvr" info "$DATA/mfem/fichera16/heat.pvd" --json >"$out/fichera16.json"
+  "$pbvr" convert "$DATA/mfem/fichera16/Cycle000020/data.pvtu" "$out/fichera16_step20_merged.vtu" --merge-nodes --force
+  echo
+  echo "demo output in $out:"
+  echo "  $out/fichera16.json                 (pbvr info --json of the MFEM series)"
+  echo "  $out/fichera16_step20_merged.vtu    (last step, coincident nodes merged; opens in ParaView)"
+}
+
+cmd_test() {
+  configure_and_build "$ROOT/build" -DCMAKE_BUILD_TYPE=Release -DPBVR_WERROR=ON
+  ctest --test-dir "$ROOT/build" --output-on-failure -j "$JOBS" --timeout 600
+  configure_and_build "$ROOT/build-asan" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DPBVR_WERROR=ON -DPBVR_SANITIZE=ON
+  ASAN_OPTIONS="detect_leaks=1:abort_on_error=1" UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1" \
+    ctest --test-dir "$ROOT/build-asan" --output-on-failure -j "$JOBS" --timeout 900 -LE no_sanitizer
+}
+
+case "${1:-}" in
+  setup) cmd_setup ;;
+  build) shift; cmd_build "$@" ;;
+  demo) cmd_demo ;;
+  test) cmd_test ;;
+  *)
+    echo "usage: ./pbvr.sh setup|build|demo|test" >&2
+    exit 2
+    ;;
+esac

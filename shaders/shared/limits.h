@@ -1,0 +1,8 @@
+// Limits shared by C++ and GLSL (the common subset: #define constants only).
+#ifndef PBVR_SHADERS_SHARED_LIMITS_H
+#define PBVR_SHADERS_SHARED_LIMITS_H
+
+// Threads per compute workgroup for 1-D passes.
+#define PBVR_WORKGROUP_SIZE 64
+
+#endif

@@ -27,6 +27,9 @@ include(pbvr_shaders)
 
 add_subdirectory(core)
 add_subdirectory(shaders)
+if(NOT PBVR_CORE_ONLY)
+  add_subdirectory(vk)
+endif()
 add_subdirectory(examples)
 
 if(PBVR_BUILD_TESTS)

@@ -4,6 +4,7 @@ find_package(pugixml CONFIG REQUIRED)
 find_package(nlohmann_json 3 CONFIG REQUIRED)
 find_package(glm CONFIG REQUIRED)
 find_package(TBB CONFIG REQUIRED)
+find_package(OpenEXR CONFIG REQUIRED)
 find_package(Threads REQUIRED)
 if(PBVR_WITH_OPENVDB)
   find_package(OpenVDB MODULE REQUIRED)   # cmake/FindOpenVDB.cmake

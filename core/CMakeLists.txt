@@ -8,6 +8,15 @@ add_library(pbvr_core STATIC
   validate.cpp
   merge.cpp
   structured.cpp
+  color.cpp
+  transfer_function.cpp
+  image.cpp
+  camera.cpp
+  cell_map.cpp
+  bvh.cpp
+  generate.cpp
+  reference.cpp
+  node_particles.cpp
   io/parse.cpp
   io/codec.cpp
   io/cells.cpp
@@ -18,7 +27,7 @@ add_library(pbvr_core STATIC
   io/writers.cpp)
 pbvr_target(pbvr_core)
 set_target_properties(pbvr_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
-target_link_libraries(pbvr_core PUBLIC glm::glm TBB::tbb PRIVATE ZLIB::ZLIB pugixml::pugixml)
+target_link_libraries(pbvr_core PUBLIC glm::glm TBB::tbb PRIVATE ZLIB::ZLIB pugixml::pugixml OpenEXR::OpenEXR nlohmann_json::nlohmann_json)
 if(PBVR_WITH_OPENVDB)
   target_sources(pbvr_core PRIVATE io/vdb.cpp)
   target_link_libraries(pbvr_core PRIVATE OpenVDB::openvdb)

@@ -1,3 +1,6 @@
 include(GoogleTest)
 add_subdirectory(core)
 add_subdirectory(shaders)
+if(NOT PBVR_CORE_ONLY)
+  add_subdirectory(vk)
+endif()

@@ -1,0 +1,18 @@
+// The GPU records of shaders/shared/records.h in C++, layout pinned (std430, 4-byte scalars).
+#pragma once
+
+#include <cstdint>
+
+namespace pbvr::gpu {
+
+using uint = std::uint32_t;
+#include "shaders/shared/records.h"
+
+static_assert(sizeof(NodeRecord) == 32);
+static_assert(sizeof(CornerRecord) == 8);
+static_assert(sizeof(CellRecord) == 8);
+static_assert(sizeof(RenderParams) == 36 * 4);
+static_assert(sizeof(PassConstants) == 16);
+static_assert(sizeof(RenderCounters) == 16);
+
+}  // namespace pbvr::gpu

@@ -1,0 +1,143 @@
+#include "core/node_particles.h"
+
+#include <cmath>
+#include <limits>
+
+#include <glm/geometric.hpp>
+#include <glm/matrix.hpp>
+
+#include "core/cell_map.h"
+#include "core/validate.h"
+
+namespace pbvr::core {
+
+namespace {
+
+// Scalar gradient of a cell at its parametric centre: J^-T dS/d(r,s,t) for solids.
+glm::dvec3 cell_gradient(CellType type, std::span<const glm::dvec3> p, std::span<const double> s) {
+  const glm::dvec3 pc = parametric_center(type);
+  std::array<glm::dvec3, kMaxCellNodes> dn{};
+  shape_derivatives(type, pc, dn);
+  glm::dvec3 ds(0.0);
+  for (int k = 0; k < nodes_per_cell(type); ++k) ds += dn[k] * s[k];
+  const glm::dmat3 j = jacobian(type, p, pc);
+  if (!(std::abs(glm::determinant(j)) > 0.0)) return glm::dvec3(0.0);
+  return glm::inverse(glm::transpose(j)) * ds;
+}
+
+}  // namespace
+
+Result<NodeParticles> build_node_particles(const MeshView& mesh, const ScalarField& scalar, NodeVolume density,
+                                           bool gradients) {
+  if (scalar.association != Association::node) {
+    return error(Code::invalid_argument, "node particles need a node field; the selected field is a cell field (use the cell mode)");
+  }
+  if (static_cast<std::int64_t>(scalar.values.size()) != mesh.node_count) {
+    return error(Code::invalid_argument, cat("scalar has ", scalar.values.size(), " values, the mesh has ", mesh.node_count, " nodes"));
+  }
+  if (mesh.node_count >= (std::int64_t{1} << 32) || mesh.cell_count >= (std::int64_t{1} << 29)) {
+    return error(Code::unsupported, cat("mesh of ", mesh.node_count, " nodes and ", mesh.cell_count,
+                                        " cells exceeds the device indices (2^32 nodes, 2^29 cells)"));
+  }
+  NodeParticles out;
+  const std::vector<double> measures = cell_measures(mesh);
+  // Per cell: usable (non-degenerate) and its dimension; per node: the highest dimension.
+  std::vector<std::uint8_t> node_dim(mesh.node_count, 0);
+  std::vector<std::uint8_t> usable(mesh.cell_count, 0);
+  std::array<std::int64_t, kMaxCellNodes> ids{};
+  std::array<glm::dvec3, kMaxCellNodes> p{};
+  for (std::int64_t e = 0; e < mesh.cell_count; ++e) {
+    const CellType type = mesh.cell_type(e);
+    const int n = mesh.cell_nodes(e, ids);
+    for (int k = 0; k < n; ++k) p[k] = mesh.point(ids[k]);
+    const int dim = dimension(type);
+    const double scale = std::pow(max_edge_length(type, std::span(p.data(), n)), dim);
+    if (!(std::abs(measures[e]) > kZeroMeasureTolerance * scale)) continue;
+    usable[e] = 1;
+    for (int k = 0; k < n; ++k) node_dim[ids[k]] = std::max<std::uint8_t>(node_dim[ids[k]], static_cast<std::uint8_t>(dim));
+  }
+  // Measures and corner counts per node, over its cells of its dimension.
+  std::vector<double> claim(mesh.node_count, 0.0), dual(mesh.node_count, 0.0);
+  std::vector<std::uint32_t> count(mesh.node_count, 0);
+  for (std::int64_t e = 0; e < mesh.cell_count; ++e) {
+    if (!usable[e]) continue;
+    const CellType type = mesh.cell_type(e);
+    const int n = mesh.cell_nodes(e, ids);
+    for (int k = 0; k < n; ++k) {
+      if (node_dim[ids[k]] != dimension(type)) continue;
+      claim[ids[k]] += std::abs(measures[e]);
+      dual[ids[k]] += std::abs(measures[e]) / n;
+      ++count[ids[k]];
+    }
+  }
+  out.nodes.resize(mesh.node_count);
+  std::uint32_t offset = 0;
+  for (std::int64_t i = 0; i < mesh.node_count; ++i) {
+    const glm::dvec3 x = mesh.point(i);
+    gpu::NodeRecord& r = out.nodes[i];
+    r.x = static_cast<float>(x.x);
+    r.y = static_cast<float>(x.y);
+    r.z = static_cast<float>(x.z);
+    const double s = scalar.values[i];
+    r.scalar = std::isfinite(s) ? static_cast<float>(s) : 0.0f;
+    const double measure = density == NodeVolume::claim ? claim[i] : dual[i];
+    const bool finite = std::isfinite(s);
+    if (!finite) ++out.nonfinite_scalar;
+    r.dimension = finite && count[i] > 0 && measure > 0.0 ? node_dim[i] : 0u;
+    r.measure = static_cast<float>(measure);
+    r.corner_begin = offset;
+    r.corner_count = r.dimension > 0 ? count[i] : 0u;
+    offset += r.corner_count;
+    if (r.dimension == 0) ++out.without_particle;
+  }
+  // Corners with cumulative probabilities V_E / k_E / V_i^dual.
+  out.corners.resize(offset);
+  std::vector<std::uint32_t> fill(mesh.node_count, 0);
+  std::vector<double> running(mesh.node_count, 0.0);
+  out.cells.resize(mesh.cell_count);
+  out.connectivity.reserve(static_cast<std::size_t>(mesh.connectivity.count));
+  for (std::int64_t e = 0; e < mesh.cell_count; ++e) {
+    const CellType type = mesh.cell_type(e);
+    const int n = mesh.cell_nodes(e, ids);
+    out.cells[e] = {static_cast<std::uint32_t>(vtk_id(type)), static_cast<std::uint32_t>(out.connectivity.size())};
+    for (int k = 0; k < n; ++k) out.connectivity.push_back(static_cast<std::uint32_t>(ids[k]));
+    if (!usable[e]) continue;
+    for (int k = 0; k < n; ++k) {
+      const std::int64_t i = ids[k];
+      const gpu::NodeRecord& r = out.nodes[i];
+      if (r.dimension != static_cast<std::uint32_t>(dimension(type))) continue;
+      running[i] += std::abs(measures[e]) / n;
+      const bool last = fill[i] + 1 == r.corner_count;
+      out.corners[r.corner_begin + fill[i]] = {static_cast<std::uint32_t>(e) << 3 | static_cast<std::uint32_t>(k),
+                                               last ? 1.0f : static_cast<float>(running[i] / dual[i])};
+      ++fill[i];
+    }
+  }
+  if (gradients) {
+    // Volume-weighted mean of the gradients of the node's cells, normalised (for shading only).
+    std::vector<glm::dvec3> sum(mesh.node_count, glm::dvec3(0.0));
+    std::array<double, kMaxCellNodes> s{};
+    for (std::int64_t e = 0; e < mesh.cell_count; ++e) {
+      const CellType type = mesh.cell_type(e);
+      if (!usable[e] || dimension(type) != 3) continue;
+      const int n = mesh.cell_nodes(e, ids);
+      bool finite = true;
+      for (int k = 0; k < n; ++k) {
+        p[k] = mesh.point(ids[k]);
+        s[k] = scalar.values[ids[k]];
+        finite = finite && std::isfinite(s[k]);
+      }
+      if (!finite) continue;
+      const glm::dvec3 g = cell_gradient(type, std::span(p.data(), n), std::span(s.data(), n)) * std::abs(measures[e]);
+      for (int k = 0; k < n; ++k) sum[ids[k]] += g;
+    }
+    out.gradients.resize(mesh.node_count);
+    for (std::int64_t i = 0; i < mesh.node_count; ++i) {
+      const double len = glm::length(sum[i]);
+      out.gradients[i] = len > 0.0 ? glm::vec4(glm::vec3(sum[i] / len), 0.0f) : glm::vec4(0, 0, 1, 0);
+    }
+  }
+  return out;
+}
+
+}  // namespace pbvr::core

@@ -1,0 +1,40 @@
+// Process 1's per-mesh data (method.md §3; patent claim 6): everything the device needs to draw
+// one particle per node, computed once per mesh and density and never again on a TF change.
+//
+// Each node i gets
+//   - its scalar S_i and the measure its density comes from: for nodes of solid cells
+//     V_i = sum of |V_E| (density claim, exactly claim 6) or sum of |V_E| / k_E (density dual);
+//     for nodes of surface cells only, the same sums of areas (the slab of method.md §5); for
+//     nodes of line cells only, of lengths (the rod);
+//   - its shares of its cells (the corners it owns), with the probabilities V_E / k_E / V_i^dual
+//     the device picks one by when it places the node's particle for a repetition.
+// A node whose cells have mixed dimensions lives in those of the highest dimension. Nodes in no
+// (non-degenerate) cell, and nodes with a non-finite scalar, get no particle.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include <glm/vec4.hpp>
+
+#include "core/geometry.h"
+#include "core/gpu_records.h"
+#include "core/mesh.h"
+#include "core/status.h"
+
+namespace pbvr::core {
+
+struct NodeParticles {
+  std::vector<gpu::NodeRecord> nodes;
+  std::vector<gpu::CornerRecord> corners;
+  std::vector<gpu::CellRecord> cells;
+  std::vector<std::uint32_t> connectivity;
+  std::vector<glm::vec4> gradients;  // unit scalar gradient per node, when asked for (shading)
+  std::int64_t without_particle = 0;
+  std::int64_t nonfinite_scalar = 0;
+};
+
+Result<NodeParticles> build_node_particles(const MeshView& mesh, const ScalarField& scalar, NodeVolume density,
+                                           bool gradients);
+
+}  // namespace pbvr::core

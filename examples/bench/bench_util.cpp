@@ -1,0 +1,80 @@
+#include "examples/bench/bench_util.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <iostream>
+#include <thread>
+
+#include <glm/geometric.hpp>
+
+#include "core/generate.h"
+#include "core/io/writers.h"
+
+namespace pbvr::bench {
+
+double Timing::median() const {
+  std::vector<double> s = seconds;
+  std::sort(s.begin(), s.end());
+  if (s.empty()) return 0.0;
+  return s.size() % 2 ? s[s.size() / 2] : 0.5 * (s[s.size() / 2 - 1] + s[s.size() / 2]);
+}
+double Timing::min() const { return seconds.empty() ? 0.0 : *std::min_element(seconds.begin(), seconds.end()); }
+double Timing::max() const { return seconds.empty() ? 0.0 : *std::max_element(seconds.begin(), seconds.end()); }
+
+nlohmann::json Timing::to_json() const {
+  return {{"median_s", median()}, {"min_s", min()}, {"max_s", max()}, {"runs", seconds}};
+}
+
+Timing time_runs(int warmups, int runs, const std::function<void()>& body) {
+  for (int k = 0; k < warmups; ++k) body();
+  Timing t;
+  for (int k = 0; k < runs; ++k) {
+    const auto start = std::chrono::steady_clock::now();
+    body();
+    t.seconds.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+  }
+  return t;
+}
+
+nlohmann::json machine() {
+  std::string cpu = "unknown";
+  std::ifstream info("/proc/cpuinfo");
+  for (std::string line; std::getline(info, line);) {
+    if (line.rfind("model name", 0) == 0) {
+      cpu = line.substr(line.find(':') + 2);
+      break;
+    }
+  }
+  return {{"cpu", cpu}, {"hardware_threads", std::thread::hardware_concurrency()}};
+}
+
+core::Mesh benchmark_box(int n) {
+  core::Mesh m = core::box_mesh({n, n, n}, {-1, -1, -1}, {1, 1, 1}, core::BoxCells::tetrahedra);
+  std::vector<double> blob(m.node_count());
+  const core::MeshView v = m.view();
+  for (std::int64_t i = 0; i < m.node_count(); ++i) {
+    const glm::dvec3 p = v.point(i);
+    const glm::dvec3 a = p - glm::dvec3(0.3, 0.2, 0.0), b = p + glm::dvec3(0.35, 0.25, 0.1);
+    blob[i] = 0.9 * std::exp(-glm::dot(a, a) / 0.18) + 0.6 * std::exp(-glm::dot(b, b) / 0.08);
+  }
+  m.fields.push_back({"blob", core::Association::node, core::DataArray::from(blob)});
+  return m;
+}
+
+int write_report(const nlohmann::json& report, const std::string& path, bool overwrite) {
+  const std::string text = report.dump(2) + "\n";
+  if (path == "-") {
+    std::cout << text;
+    return 0;
+  }
+  if (auto s = core::io::write_file_atomically(path, text, overwrite); !s.ok()) {
+    std::cerr << "pbvr bench: " << s.message << "\n";
+    return 1;
+  }
+  std::cerr << "report written to " << path << "\n";
+  return 0;
+}
+
+}  // namespace pbvr::bench

@@ -1,0 +1,60 @@
+#version 460
+// Adds the K repetitions of one pass into the per-pixel sums (method.md §2: the depth test has
+// happened per repetition, in the sample buffers; only now are they averaged). Each pixel sums
+// its L x L samples of every repetition in a fixed order, so the result is deterministic.
+// Threads: one per pixel.
+#extension GL_GOOGLE_include_directive : require
+#extension GL_EXT_shader_explicit_arithmetic_types_int64 : require
+
+#include "shared/limits.h"
+#include "shared/records.h"
+#include "method.glsl"
+
+layout(local_size_x = PBVR_WORKGROUP_SIZE) in;
+layout(std430, binding = 0) readonly buffer Params { RenderParams params; };
+layout(std430, binding = 1) readonly buffer Table { vec4 tf[]; };
+layout(std430, binding = 2) readonly buffer Samples { uint64_t samples[]; };
+// Per pixel: (sum of colours, number of hits) and (sum of hit depths, 0, 0, 0).
+layout(std430, binding = 3) buffer Sums { vec4 sums[]; };
+layout(push_constant) uniform Push { PassConstants pass; };
+
+#include "samples.glsl"
+
+// A headlight: ambient plus two-sided diffuse along the view direction.
+vec3 shade(vec3 color, vec3 normal, vec3 view) {
+  return color * (0.3 + 0.7 * abs(dot(normal, view)));
+}
+
+void main() {
+  uint pixel = gl_GlobalInvocationID.y * gl_NumWorkGroups.x * gl_WorkGroupSize.x + gl_GlobalInvocationID.x;
+  uint pixels = params.width * params.height;
+  if (pixel >= pixels) return;
+  uint px = pixel % params.width, py = pixel / params.width;
+  uint l = params.subpixel;
+  uint row = params.width * l;
+  vec3 forward = vec3(params.forward[0], params.forward[1], params.forward[2]);
+  vec4 color = sums[2u * pixel];
+  vec4 depth = sums[2u * pixel + 1u];
+  for (uint k = 0u; k < pass.reps_in_pass; ++k) {
+    uint base = k * params.sample_count;
+    for (uint sy = 0u; sy < l; ++sy) {
+      for (uint sx = 0u; sx < l; ++sx) {
+        uint64_t v = samples[base + (py * l + sy) * row + px * l + sx];
+        if (v == kEmptySample) continue;
+        uint payload = sample_payload(v);
+        vec3 c;
+        if (params.shading != 0u) {
+          c = table_at(float(payload >> 16) / 65535.0).rgb;
+          vec2 o = vec2(float((payload >> 8) & 255u), float(payload & 255u)) / 255.0 * 2.0 - 1.0;
+          c = shade(c, from_octahedral(o), forward);
+        } else {
+          c = tf_lookup(uintBitsToFloat(payload)).rgb;
+        }
+        color += vec4(c, 1.0);
+        depth.x += sample_depth(v);
+      }
+    }
+  }
+  sums[2u * pixel] = color;
+  sums[2u * pixel + 1u] = depth;
+}

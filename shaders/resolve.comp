@@ -1,0 +1,25 @@
+#version 460
+// The last pass: averages the sums over R repetitions and L x L samples, adds the background
+// where no particle was hit, and writes RGBA + depth (core/image.h conventions).
+#extension GL_GOOGLE_include_directive : require
+
+#include "shared/limits.h"
+#include "shared/records.h"
+
+layout(local_size_x = PBVR_WORKGROUP_SIZE) in;
+layout(std430, binding = 0) readonly buffer Params { RenderParams params; };
+layout(std430, binding = 1) readonly buffer Sums { vec4 sums[]; };
+layout(std430, binding = 2) writeonly buffer Rgba { vec4 rgba[]; };
+layout(std430, binding = 3) writeonly buffer Depth { float depth[]; };
+
+void main() {
+  uint pixel = gl_GlobalInvocationID.y * gl_NumWorkGroups.x * gl_WorkGroupSize.x + gl_GlobalInvocationID.x;
+  if (pixel >= params.width * params.height) return;
+  vec4 color = sums[2u * pixel];
+  float depth_sum = sums[2u * pixel + 1u].x;
+  float total = float(params.repetitions * params.subpixel * params.subpixel);
+  float hits = color.a;
+  vec3 background = vec3(params.background[0], params.background[1], params.background[2]);
+  rgba[pixel] = vec4((color.rgb + (total - hits) * background) / total, hits / total);
+  depth[pixel] = hits > 0.0 ? depth_sum / hits : uintBitsToFloat(0x7F800000u);
+}

@@ -1,0 +1,77 @@
+// GPU records, declared once for C++ and GLSL (std430, 4-byte scalars only so both agree without
+// padding rules; C++ pins the sizes with static_assert in vk/records.h). Include guard: these are
+// declared once per translation unit, in either language.
+#ifndef PBVR_SHADERS_SHARED_RECORDS_H
+#define PBVR_SHADERS_SHARED_RECORDS_H
+
+// One mesh node as the node-particle pass reads it.
+struct NodeRecord {
+  float x;
+  float y;
+  float z;
+  float scalar;          // S_i
+  float measure;         // dimension 3: V_i (claim or dual); 2: the node's area; 1: its length
+  uint dimension;        // of the cells the particle lives in; 0: no particle (unused, NaN, degenerate)
+  uint corner_begin;     // the node's shares of its cells: corners[corner_begin .. + corner_count)
+  uint corner_count;
+};
+
+// One share of a cell owned by a node: which cell and corner, and the cumulative probability of
+// picking it (weights V_E / k_E, normalised per node; the last is 1).
+struct CornerRecord {
+  uint cell_corner;  // cell << 3 | local corner
+  float cdf;
+};
+
+struct CellRecord {
+  uint type;   // VTK id
+  uint first;  // first node in the connectivity
+};
+
+// Everything a render pass needs besides buffers: camera, image, method parameters.
+struct RenderParams {
+  float eye[3];
+  float tan_half_fovy;     // perspective
+  float forward[3];
+  float half_height;       // orthographic: half the view height
+  float right[3];
+  float aspect;            // width / height
+  float up[3];
+  uint orthographic;       // 0 perspective, 1 orthographic
+  uint width;              // pixels
+  uint height;
+  uint subpixel;           // L
+  uint repetitions;        // R
+  float dt;
+  float radius_cap;        // in sample units (pixel / L)
+  float near_depth;        // particles at or closer than this view depth are culled
+  float line_radius;       // world radius of line (rod) particles; 0: line_radius_px
+  float line_radius_px;    // rod radius in pixels when line_radius is 0
+  float table_lo;          // transfer-function table range
+  float table_hi;
+  uint table_size;
+  uint seed;
+  uint node_count;
+  uint reps_per_pass;      // K sample buffers filled per splat pass
+  uint shading;            // 1: Lambert shading from the node gradients
+  float background[3];
+  uint sample_count;       // W L x H L: samples per repetition
+};
+
+// Per-dispatch values (push constants).
+struct PassConstants {
+  uint repetition_base;  // first repetition of this pass
+  uint reps_in_pass;     // how many of the K sample buffers it fills / reads
+  uint item_offset;      // first node (or cell) of this dispatch, for meshes beyond one dispatch
+  uint item_count;
+};
+
+// Statistics the passes count (atomics).
+struct RenderCounters {
+  uint drawn;
+  uint capped;
+  uint culled;
+  uint skipped_alpha;
+};
+
+#endif

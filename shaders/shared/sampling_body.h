@@ -1,0 +1,117 @@
+// Cell shape functions and sampling of a node's share of a cell, shared by C++ and GLSL (see
+// method_body.h for the conventions). VTK parametric coordinates and node order (core/cell_map.h).
+// No include guard.
+
+PBVR_CONST int kLine = 3;
+PBVR_CONST int kTriangle = 5;
+PBVR_CONST int kQuad = 9;
+PBVR_CONST int kTetra = 10;
+PBVR_CONST int kHexahedron = 12;
+PBVR_CONST int kWedge = 13;
+PBVR_CONST int kPyramid = 14;
+
+struct ShapeWeights {
+  pbvr_real n[8];
+};
+
+// VTK's shape functions of each type at parametric point pc (unused entries are 0).
+PBVR_SHARED ShapeWeights shape_weights(int type, pbvr_vec3 pc) {
+  ShapeWeights w;
+  for (int k = 0; k < 8; ++k) w.n[k] = pbvr_real(0.0);
+  const pbvr_real r = pc.x;
+  const pbvr_real s = pc.y;
+  const pbvr_real t = pc.z;
+  const pbvr_real one = pbvr_real(1.0);
+  if (type == kLine) {
+    w.n[0] = one - r;
+    w.n[1] = r;
+  } else if (type == kTriangle) {
+    w.n[0] = one - r - s;
+    w.n[1] = r;
+    w.n[2] = s;
+  } else if (type == kQuad) {
+    w.n[0] = (one - r) * (one - s);
+    w.n[1] = r * (one - s);
+    w.n[2] = r * s;
+    w.n[3] = (one - r) * s;
+  } else if (type == kTetra) {
+    w.n[0] = one - r - s - t;
+    w.n[1] = r;
+    w.n[2] = s;
+    w.n[3] = t;
+  } else if (type == kHexahedron) {
+    w.n[0] = (one - r) * (one - s) * (one - t);
+    w.n[1] = r * (one - s) * (one - t);
+    w.n[2] = r * s * (one - t);
+    w.n[3] = (one - r) * s * (one - t);
+    w.n[4] = (one - r) * (one - s) * t;
+    w.n[5] = r * (one - s) * t;
+    w.n[6] = r * s * t;
+    w.n[7] = (one - r) * s * t;
+  } else if (type == kWedge) {
+    w.n[0] = (one - r - s) * (one - t);
+    w.n[1] = r * (one - t);
+    w.n[2] = s * (one - t);
+    w.n[3] = (one - r - s) * t;
+    w.n[4] = r * t;
+    w.n[5] = s * t;
+  } else if (type == kPyramid) {
+    w.n[0] = (one - r) * (one - s) * (one - t);
+    w.n[1] = r * (one - s) * (one - t);
+    w.n[2] = r * s * (one - t);
+    w.n[3] = (one - r) * s * (one - t);
+    w.n[4] = t;
+  }
+  return w;
+}
+
+// Pyramid split in height so that the apex owns 1/5 of the volume: the volume above t is
+// (1 - t)^3 of the whole (sections scale as (1 - t)^2), so t* = 1 - 5^(-1/3).
+PBVR_CONST pbvr_real kPyramidApexSplit = pbvr_real(0.41519840526);
+
+// A point uniform (in parametric space; in volume for affine cells) in the share of the cell
+// that belongs to its node `corner` (method.md §3, dual volume V_E / k_E): the corner's
+// barycentric-max region in simplices, its quadrant/octant in quads and hexahedra, the product of
+// both in wedges, and for pyramids a base quadrant below t* or the apex cap above it, with t
+// drawn with the (1 - t)^2 density of the collapsed map. u0..u3 are uniform in (0, 1).
+PBVR_SHARED pbvr_vec3 corner_sample(int type, int corner, pbvr_real u0, pbvr_real u1, pbvr_real u2, pbvr_real u3) {
+  const pbvr_real mid = pbvr_real(0.5);
+  const pbvr_real one = pbvr_real(1.0);
+  if (type == kLine) return pbvr_vec3(mid * (u0 + pbvr_real(corner)), pbvr_real(0.0), pbvr_real(0.0));
+  if (type == kTetra || type == kTriangle || type == kWedge) {
+    // Uniform barycentric coordinates from exponential spacings, the largest moved to the corner.
+    const int n = type == kTetra ? 4 : 3;
+    const int target = type == kWedge ? corner % 3 : corner;
+    pbvr_real l[4];
+    l[0] = -log(u0);
+    l[1] = -log(u1);
+    l[2] = -log(u2);
+    l[3] = type == kTetra ? -log(u3) : pbvr_real(0.0);
+    pbvr_real sum = l[0] + l[1] + l[2] + l[3];
+    int largest = 0;
+    for (int k = 1; k < n; ++k) {
+      if (l[k] > l[largest]) largest = k;
+    }
+    const pbvr_real moved = l[largest];
+    l[largest] = l[target];
+    l[target] = moved;
+    if (type == kTetra) return pbvr_vec3(l[1] / sum, l[2] / sum, l[3] / sum);
+    const pbvr_real t = type == kWedge ? (corner >= 3 ? mid + mid * u3 : mid * u3) : pbvr_real(0.0);
+    return pbvr_vec3(l[1] / sum, l[2] / sum, t);
+  }
+  // Corners 0..3 of quads, hexahedra and pyramid bases: (0,0), (1,0), (1,1), (0,1); 4..7 above.
+  const int c = corner % 4;
+  const pbvr_real r = (c == 1 || c == 2) ? mid + mid * u0 : mid * u0;
+  const pbvr_real s = (c == 2 || c == 3) ? mid + mid * u1 : mid * u1;
+  if (type == kQuad) return pbvr_vec3(r, s, pbvr_real(0.0));
+  if (type == kHexahedron) return pbvr_vec3(r, s, corner >= 4 ? mid + mid * u2 : mid * u2);
+  // Pyramid: (1 - t)^3 uniform between its values at the ends of the slab [a, b].
+  const bool apex = corner == 4;
+  const pbvr_real a = apex ? kPyramidApexSplit : pbvr_real(0.0);
+  const pbvr_real b = apex ? one : kPyramidApexSplit;
+  const pbvr_real ca = (one - a) * (one - a) * (one - a);
+  const pbvr_real cb = (one - b) * (one - b) * (one - b);
+  const pbvr_real t = one - pow(ca - u2 * (ca - cb), pbvr_real(1.0) / pbvr_real(3.0));
+  if (apex) return pbvr_vec3(u0, u1, t);
+  return pbvr_vec3(r, s, t);
+}

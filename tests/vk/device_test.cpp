@@ -1,0 +1,108 @@
+// The Vulkan layer on the machine's device (lavapipe in CI): enumeration and choice, a real
+// compute pass, and validation messages reaching the test.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+
+#include "pbvr_shaders/embedded.h"
+#include "shaders/shared/limits.h"
+#include "tests/vk/vk_test_util.h"
+#include "vk/buffer.h"
+#include "vk/commands.h"
+#include "vk/pipeline.h"
+
+namespace pbvr {
+namespace {
+
+using test::VulkanTest;
+
+TEST(VulkanDevices, EnumerationAndChoice) {
+  auto devices = vk::enumerate_devices();
+  if (!devices.ok()) GTEST_SKIP() << devices.status().message;
+  ASSERT_FALSE(devices->empty());
+  auto chosen = vk::choose_device(*devices, "");
+  ASSERT_TRUE(chosen.ok()) << chosen.status().message;
+  EXPECT_TRUE((*devices)[*chosen].usable());
+  // A GPU, when there is one, wins over CPU implementations.
+  bool gpu = false;
+  for (const auto& d : *devices) gpu = gpu || (d.usable() && d.type != VK_PHYSICAL_DEVICE_TYPE_CPU);
+  if (gpu) {
+    EXPECT_NE((*devices)[*chosen].type, VK_PHYSICAL_DEVICE_TYPE_CPU);
+  }
+  // Selection by index and by name substring, and errors that list what there is.
+  EXPECT_EQ(*vk::choose_device(*devices, std::to_string(*chosen)), *chosen);
+  const std::string name = (*devices)[*chosen].name;
+  EXPECT_EQ(*vk::choose_device(*devices, name.substr(0, 4)), *chosen);
+  auto none = vk::choose_device(*devices, "no-such-device-name");
+  ASSERT_FALSE(none.ok());
+  EXPECT_NE(none.status().message.find(name), std::string::npos);
+  EXPECT_FALSE(vk::choose_device(*devices, "999").ok());
+}
+
+TEST(VulkanDevices, EnvironmentSelects) {
+  auto devices = vk::enumerate_devices();
+  if (!devices.ok()) GTEST_SKIP() << devices.status().message;
+  setenv("PBVR_DEVICE", "no-such-device-name", 1);
+  EXPECT_FALSE(vk::choose_device(*devices, "").ok());
+  EXPECT_TRUE(vk::choose_device(*devices, "0").ok() || !(*devices)[0].usable());  // an explicit selector wins
+  unsetenv("PBVR_DEVICE");
+}
+
+using VulkanLayer = VulkanTest;
+
+TEST_F(VulkanLayer, FillPassWritesEveryWord) {
+  constexpr std::uint32_t kCount = 100003;  // not a multiple of the workgroup size
+  auto buffer = vk::create_buffer(device(), kCount * 4, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, vk::MemoryUse::device);
+  ASSERT_TRUE(buffer.ok()) << buffer.status().message;
+  auto fill = vk::create_compute_pipeline(device(), shaders::fill, 1, 8);
+  ASSERT_TRUE(fill.ok()) << fill.status().message;
+  const std::uint32_t push[2] = {kCount, 0xC0FFEEu};
+  const vk::Buffer* bindings[] = {&*buffer};
+  ASSERT_TRUE(vk::submit_and_wait(device(), [&](VkCommandBuffer cmd) {
+                fill->dispatch(device(), cmd, bindings, push, sizeof push, vk::groups_for(kCount, PBVR_WORKGROUP_SIZE));
+              }).ok());
+  std::vector<std::uint32_t> words(kCount);
+  ASSERT_TRUE(vk::download(device(), *buffer, std::as_writable_bytes(std::span(words))).ok());
+  for (std::uint32_t i = 0; i < kCount; ++i) ASSERT_EQ(words[i], 0xC0FFEEu) << "word " << i;
+}
+
+TEST_F(VulkanLayer, UploadDownloadRoundTrip) {
+  std::vector<std::uint32_t> data(4096);
+  for (std::size_t i = 0; i < data.size(); ++i) data[i] = static_cast<std::uint32_t>(i * 2654435761u);
+  auto buffer = vk::create_buffer(device(), data.size() * 4, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, vk::MemoryUse::device);
+  ASSERT_TRUE(buffer.ok());
+  ASSERT_TRUE(vk::upload(device(), *buffer, vk::as_bytes(data)).ok());
+  std::vector<std::uint32_t> back(data.size());
+  ASSERT_TRUE(vk::download(device(), *buffer, std::as_writable_bytes(std::span(back))).ok());
+  EXPECT_EQ(back, data);
+}
+
+TEST_F(VulkanLayer, OversizedStorageBufferIsAnError) {
+  auto huge = vk::create_buffer(device(), VkDeviceSize{device().caps.max_storage_buffer_range} + 4,
+                                VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, vk::MemoryUse::device);
+  ASSERT_FALSE(huge.ok());
+  EXPECT_NE(huge.status().message.find("maxStorageBufferRange"), std::string::npos);
+}
+
+// The messenger really reports: a dispatch recorded with no pipeline bound is a validation
+// error (recorded only, never submitted).
+TEST(VulkanValidation, MessagesAreCaught) {
+  auto created = vk::create_device({.selector = {}, .validation = true});
+  if (!created.ok()) GTEST_SKIP() << created.status().message;
+  vk::Device& dev = **created;
+  VkCommandBufferAllocateInfo alloc{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
+  alloc.commandPool = dev.command_pool;
+  alloc.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
+  alloc.commandBufferCount = 1;
+  VkCommandBuffer cmd = VK_NULL_HANDLE;
+  ASSERT_EQ(vkAllocateCommandBuffers(dev.device, &alloc, &cmd), VK_SUCCESS);
+  VkCommandBufferBeginInfo begin{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
+  vkBeginCommandBuffer(cmd, &begin);
+  vkCmdDispatch(cmd, 1, 1, 1);
+  vkEndCommandBuffer(cmd);
+  vkFreeCommandBuffers(dev.device, dev.command_pool, 1, &cmd);
+  EXPECT_GT(dev.validation_messages(), 0);
+}
+
+}  // namespace
+}  // namespace pbvr

@@ -1,0 +1,203 @@
+#include "vk/node_renderer.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+
+#include "pbvr_shaders/embedded.h"
+#include "shaders/shared/limits.h"
+#include "vk/commands.h"
+
+namespace pbvr::vk {
+
+namespace {
+
+using core::Code;
+using core::cat;
+using core::error;
+
+// Sample buffers of one pass are capped at this many bytes (and the device's storage range).
+constexpr std::uint64_t kSampleBudget = std::uint64_t{64} << 20;
+
+double seconds_since(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+template <class T>
+core::Result<Buffer> device_buffer(Device& device, const std::vector<T>& data) {
+  PBVR_ASSIGN_OR_RETURN(Buffer b, create_buffer(device, data.size() * sizeof(T), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, MemoryUse::device));
+  PBVR_TRY(upload(device, b, as_bytes(data)));
+  return b;
+}
+
+void set3(float* out, const glm::dvec3& v) {
+  out[0] = static_cast<float>(v.x);
+  out[1] = static_cast<float>(v.y);
+  out[2] = static_cast<float>(v.z);
+}
+
+}  // namespace
+
+std::pair<std::uint32_t, std::uint32_t> grid_for(std::uint64_t groups, std::uint32_t max_x) {
+  if (groups <= max_x) return {static_cast<std::uint32_t>(std::max<std::uint64_t>(groups, 1)), 1};
+  return {max_x, static_cast<std::uint32_t>((groups + max_x - 1) / max_x)};
+}
+
+core::Result<std::unique_ptr<NodeRenderer>> NodeRenderer::create(Device& device, const core::NodeParticles& particles) {
+  std::unique_ptr<NodeRenderer> r(new NodeRenderer(device));
+  PBVR_ASSIGN_OR_RETURN(r->splat_, create_compute_pipeline(device, shaders::node_splat, 9, sizeof(gpu::PassConstants)));
+  PBVR_ASSIGN_OR_RETURN(r->accumulate_, create_compute_pipeline(device, shaders::accumulate, 4, sizeof(gpu::PassConstants)));
+  PBVR_ASSIGN_OR_RETURN(r->resolve_, create_compute_pipeline(device, shaders::resolve, 4, 0));
+  PBVR_ASSIGN_OR_RETURN(r->params_, create_buffer(device, sizeof(gpu::RenderParams), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, MemoryUse::upload));
+  PBVR_ASSIGN_OR_RETURN(r->counters_, create_buffer(device, sizeof(gpu::RenderCounters), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, MemoryUse::readback));
+  PBVR_ASSIGN_OR_RETURN(r->nodes_, device_buffer(device, particles.nodes));
+  PBVR_ASSIGN_OR_RETURN(r->corners_, device_buffer(device, particles.corners));
+  PBVR_ASSIGN_OR_RETURN(r->cells_, device_buffer(device, particles.cells));
+  PBVR_ASSIGN_OR_RETURN(r->connectivity_, device_buffer(device, particles.connectivity));
+  r->has_gradients_ = !particles.gradients.empty();
+  PBVR_ASSIGN_OR_RETURN(r->gradients_, r->has_gradients_ ? device_buffer(device, particles.gradients)
+                                                         : create_buffer(device, 16, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, MemoryUse::device));
+  r->node_count_ = particles.nodes.size();
+  return r;
+}
+
+core::Status NodeRenderer::set_transfer_function(const core::TransferTable& table) {
+  if (table.entries.size() < 2) return error(Code::invalid_argument, "transfer-function table needs at least 2 entries");
+  const VkDeviceSize bytes = table.entries.size() * sizeof(glm::vec4);
+  if (table_.bytes != bytes) {
+    PBVR_ASSIGN_OR_RETURN(table_, create_buffer(device_, bytes, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, MemoryUse::device));
+  }
+  PBVR_TRY(upload(device_, table_, std::as_bytes(std::span(table.entries))));
+  table_info_ = table;
+  has_table_ = true;
+  last_upload_bytes_ = bytes;
+  return core::Status::success();
+}
+
+core::Status NodeRenderer::ensure_image_buffers(std::uint32_t width, std::uint32_t height, std::uint32_t subpixel,
+                                                int repetitions) {
+  const std::uint64_t sample_bytes = std::uint64_t{width} * subpixel * height * subpixel * 8;
+  const std::uint64_t budget = std::min<std::uint64_t>(kSampleBudget, device_.caps.max_storage_buffer_range);
+  if (sample_bytes > budget) {
+    return error(Code::unsupported, cat("one repetition of ", width, "x", height, " at subpixel level ", subpixel, " needs ",
+                                        sample_bytes >> 20, " MiB of samples, more than the ", budget >> 20, " MiB pbvr uses per pass"));
+  }
+  const auto k = static_cast<std::uint32_t>(std::clamp<std::uint64_t>(budget / sample_bytes, 1, static_cast<std::uint64_t>(repetitions)));
+  if (width != image_w_ || height != image_h_ || subpixel != image_l_ || k > reps_per_pass_) {
+    const std::uint64_t pixels = std::uint64_t{width} * height;
+    PBVR_ASSIGN_OR_RETURN(samples_, create_buffer(device_, sample_bytes * k, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, MemoryUse::device));
+    PBVR_ASSIGN_OR_RETURN(sums_, create_buffer(device_, pixels * 32, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, MemoryUse::device));
+    PBVR_ASSIGN_OR_RETURN(rgba_, create_buffer(device_, pixels * 16, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, MemoryUse::readback));
+    PBVR_ASSIGN_OR_RETURN(depth_, create_buffer(device_, pixels * 4, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, MemoryUse::readback));
+    image_w_ = width;
+    image_h_ = height;
+    image_l_ = subpixel;
+    reps_per_pass_ = k;
+  }
+  return core::Status::success();
+}
+
+core::Result<core::Image> NodeRenderer::render(const core::Camera& camera, const RenderOptions& options, RenderStats* stats) {
+  PBVR_TRY(camera.validate());
+  if (!has_table_) return error(Code::invalid_argument, "no transfer function set");
+  if (!(options.dt > 0.0)) return error(Code::invalid_argument, cat("dt must be positive, got ", options.dt));
+  if (options.repetitions < 1) return error(Code::invalid_argument, cat("repetitions must be >= 1, got ", options.repetitions));
+  if (options.subpixel_level < 1 || options.subpixel_level > 8) {
+    return error(Code::invalid_argument, cat("subpixel level must be in [1, 8], got ", options.subpixel_level));
+  }
+  if (options.shading && !has_gradients_) return error(Code::invalid_argument, "shading needs node gradients in the mesh data");
+  const auto started = std::chrono::steady_clock::now();
+  const auto w = static_cast<std::uint32_t>(camera.width), h = static_cast<std::uint32_t>(camera.height);
+  const auto l = static_cast<std::uint32_t>(options.subpixel_level);
+  PBVR_TRY(ensure_image_buffers(w, h, l, options.repetitions));
+
+  gpu::RenderParams p{};
+  set3(p.eye, camera.eye);
+  set3(p.forward, camera.forward());
+  set3(p.right, camera.right());
+  set3(p.up, camera.true_up());
+  p.tan_half_fovy = static_cast<float>(std::tan(0.5 * camera.fovy_degrees * 3.14159265358979323846 / 180.0));
+  p.half_height = static_cast<float>(0.5 * camera.ortho_height);
+  p.aspect = static_cast<float>(static_cast<double>(w) / h);
+  p.orthographic = camera.projection == core::Projection::orthographic ? 1u : 0u;
+  p.width = w;
+  p.height = h;
+  p.subpixel = l;
+  p.repetitions = static_cast<std::uint32_t>(options.repetitions);
+  p.dt = static_cast<float>(options.dt);
+  p.radius_cap = static_cast<float>(options.radius_cap_pixels * l);
+  p.near_depth = p.orthographic ? 0.0f : static_cast<float>(1e-6 * camera.view_depth(camera.target));
+  p.line_radius = static_cast<float>(options.line_radius);
+  p.line_radius_px = static_cast<float>(options.line_radius_pixels);
+  p.table_lo = static_cast<float>(table_info_.lo);
+  p.table_hi = static_cast<float>(table_info_.hi);
+  p.table_size = static_cast<std::uint32_t>(table_info_.entries.size());
+  p.seed = options.seed;
+  p.node_count = static_cast<std::uint32_t>(node_count_);
+  p.reps_per_pass = reps_per_pass_;
+  p.shading = options.shading ? 1u : 0u;
+  set3(p.background, options.background);
+  p.sample_count = w * l * h * l;
+  std::memcpy(params_.mapped, &p, sizeof p);
+  std::memset(counters_.mapped, 0, sizeof(gpu::RenderCounters));
+  const double upload_s = seconds_since(started);
+
+  const auto projection_started = std::chrono::steady_clock::now();
+  const std::uint32_t max_groups = device_.caps.max_workgroup_count[0];
+  const std::uint64_t pixels = std::uint64_t{w} * h;
+  const auto [pgx, pgy] = grid_for(groups_for(pixels, PBVR_WORKGROUP_SIZE), max_groups);
+  const Buffer* splat_buffers[] = {&params_, &table_, &nodes_, &corners_, &cells_, &connectivity_, &samples_, &counters_, &gradients_};
+  const Buffer* accumulate_buffers[] = {&params_, &table_, &samples_, &sums_};
+  int done = 0, passes = 0;
+  // One submission per pass keeps each command buffer short and lets progress be reported.
+  while (done < options.repetitions) {
+    const auto k = static_cast<std::uint32_t>(std::min<int>(static_cast<int>(reps_per_pass_), options.repetitions - done));
+    const bool first = done == 0;
+    PBVR_TRY(submit_and_wait(device_, [&](VkCommandBuffer cmd) {
+      if (first) vkCmdFillBuffer(cmd, sums_.handle, 0, VK_WHOLE_SIZE, 0);
+      vkCmdFillBuffer(cmd, samples_.handle, 0, std::uint64_t{p.sample_count} * 8 * k, 0xFFFFFFFFu);
+      compute_barrier(cmd);
+      gpu::PassConstants pass{static_cast<std::uint32_t>(done), k, 0, 0};
+      const std::uint64_t per_dispatch = std::uint64_t{max_groups} * PBVR_WORKGROUP_SIZE;
+      for (std::uint64_t first_node = 0; first_node < node_count_; first_node += per_dispatch) {
+        pass.item_offset = static_cast<std::uint32_t>(first_node);
+        pass.item_count = static_cast<std::uint32_t>(std::min(per_dispatch, node_count_ - first_node));
+        splat_.dispatch(device_, cmd, splat_buffers, &pass, sizeof pass, groups_for(pass.item_count, PBVR_WORKGROUP_SIZE), k);
+      }
+      compute_barrier(cmd);
+      accumulate_.dispatch(device_, cmd, accumulate_buffers, &pass, sizeof pass, pgx, pgy);
+      compute_barrier(cmd);
+    }));
+    done += static_cast<int>(k);
+    ++passes;
+    if (options.progress) options.progress(done, options.repetitions);
+  }
+  const Buffer* resolve_buffers[] = {&params_, &sums_, &rgba_, &depth_};
+  PBVR_TRY(submit_and_wait(device_, [&](VkCommandBuffer cmd) {
+    resolve_.dispatch(device_, cmd, resolve_buffers, nullptr, 0, pgx, pgy);
+    compute_barrier(cmd);
+  }));
+  const double projection_s = seconds_since(projection_started);
+
+  const auto readback_started = std::chrono::steady_clock::now();
+  core::Image image = core::Image::make(camera.width, camera.height, true);
+  PBVR_TRY(download(device_, rgba_, std::as_writable_bytes(std::span(image.rgba))));
+  PBVR_TRY(download(device_, depth_, std::as_writable_bytes(std::span(image.depth))));
+  gpu::RenderCounters counters{};
+  std::memcpy(&counters, counters_.mapped, sizeof counters);
+  if (stats != nullptr) {
+    stats->drawn = counters.drawn;
+    stats->capped = counters.capped;
+    stats->culled = counters.culled;
+    stats->skipped_alpha = counters.skipped_alpha;
+    stats->passes = passes;
+    stats->reps_per_pass = static_cast<int>(reps_per_pass_);
+    stats->upload_s = upload_s;
+    stats->projection_s = projection_s;
+    stats->readback_s = seconds_since(readback_started);
+  }
+  return image;
+}
+
+}  // namespace pbvr::vk

@@ -1,6 +1,7 @@
 #include "core/io/cells.h"
 
 #include <array>
+#include <cstring>
 
 #include "core/io/parse.h"
 
@@ -60,7 +61,7 @@ constexpr VtkType kVtkTypes[] = {
     {81, "bezier_pyramid", 0, 5, CellType::pyramid},
 };
 
-const VtkType* find_type(int id) {
+const VtkType* find_type(std::int64_t id) {
   for (const VtkType& t : kVtkTypes) {
     if (t.id == id) return &t;
   }
@@ -69,7 +70,7 @@ const VtkType* find_type(int id) {
 
 // Types handled specially (split, dropped, refused), for names.
 struct Named {
-  int id;
+  std::int64_t id;
   const char* name;
 };
 constexpr Named kOtherNames[] = {{0, "empty_cell"},        {1, "vertex"},           {2, "poly_vertex"},
@@ -77,11 +78,18 @@ constexpr Named kOtherNames[] = {{0, "empty_cell"},        {1, "vertex"},       
                                  {15, "pentagonal_prism"},  {16, "hexagonal_prism"}, {36, "quadratic_polygon"},
                                  {41, "convex_point_set"},  {42, "polyhedron"}};
 
-std::string loc(std::int64_t file_cell, int vtk_type) {
+const Named* find_named(std::int64_t id) {
+  for (const Named& n : kOtherNames) {
+    if (n.id == id) return &n;
+  }
+  return nullptr;
+}
+
+std::string loc(std::int64_t file_cell, std::int64_t vtk_type) {
   return cat("cell ", file_cell, " (", vtk_cell_type_name(vtk_type), ")");
 }
 
-void require_nodes(std::int64_t file_cell, int vtk_type, std::size_t have, std::size_t want, bool at_least) {
+void require_nodes(std::int64_t file_cell, std::int64_t vtk_type, std::size_t have, std::size_t want, bool at_least) {
   if (at_least ? have < want : have != want) {
     fail(Code::invalid_argument,
          cat(loc(file_cell, vtk_type), ": has ", have, " nodes, a ", vtk_cell_type_name(vtk_type), " has ",
@@ -91,15 +99,13 @@ void require_nodes(std::int64_t file_cell, int vtk_type, std::size_t have, std::
 
 }  // namespace
 
-std::string vtk_cell_type_name(int vtk_type) {
+std::string vtk_cell_type_name(std::int64_t vtk_type) {
   if (const VtkType* t = find_type(vtk_type)) return t->name;
-  for (const Named& n : kOtherNames) {
-    if (n.id == vtk_type) return n.name;
-  }
+  if (const Named* n = find_named(vtk_type)) return n->name;
   return cat("VTK type ", vtk_type);
 }
 
-void CellConverter::add(Mesh& mesh, std::int64_t file_cell, int vtk_type, std::span<const std::int64_t> nodes) {
+void CellConverter::add(Mesh& mesh, std::int64_t file_cell, std::int64_t vtk_type, std::span<const std::int64_t> nodes) {
   const std::int64_t before = mesh.cell_count();
   auto emit = [&](CellType type, std::initializer_list<std::int64_t> local) {
     std::array<std::int64_t, kMaxCellNodes> ids{};
@@ -151,6 +157,7 @@ void CellConverter::add(Mesh& mesh, std::int64_t file_cell, int vtk_type, std::s
         break;
       }
       default:
+        if (find_named(vtk_type) == nullptr) fail(Code::unsupported, cat("cell ", file_cell, ": unknown VTK cell type ", vtk_type));
         fail(Code::unsupported, cat(loc(file_cell, vtk_type), ": cell type not supported"));
     }
   }
@@ -158,7 +165,7 @@ void CellConverter::add(Mesh& mesh, std::int64_t file_cell, int vtk_type, std::s
   const bool one_to_one = produced == 1 && file_cell == expected_next_;
   if (!one_to_one) identity_ = false;
   expected_next_ = file_cell + 1;
-  if (!(produced == 1 && cell_type_from_vtk(vtk_type))) {
+  if (!(produced == 1 && cell_type_from_vtk(static_cast<int>(vtk_type)))) {
     Tally& tally = converted_[vtk_type];
     ++tally.cells;
     tally.produced += produced;
@@ -187,8 +194,9 @@ void CellConverter::finish(Mesh& mesh, std::vector<std::string>& notes) {
   expected_next_ = 0;
 }
 
-DataArray map_cell_data(const DataArray& file_cells, const std::vector<std::int64_t>& source_cells) {
-  if (source_cells.empty()) return file_cells;
+DataArray map_cell_data(const DataArray& file_cells, const Mesh& mesh) {
+  const std::vector<std::int64_t>& source_cells = mesh.source_cells;
+  if (source_cells.empty() && file_cells.tuples == mesh.cell_count()) return file_cells;
   DataArray out = DataArray::make(file_cells.type, file_cells.components, static_cast<std::int64_t>(source_cells.size()));
   const std::size_t tuple = file_cells.components * scalar_size(file_cells.type);
   for (std::size_t e = 0; e < source_cells.size(); ++e) {

@@ -28,8 +28,9 @@ namespace pbvr::core::io {
 class CellConverter {
  public:
   // Adds file cell `file_cell` (VTK type id `vtk_type`, node ids `nodes`) to `mesh`. Throws
-  // ParseError for refused types and wrong node counts.
-  void add(Mesh& mesh, std::int64_t file_cell, int vtk_type, std::span<const std::int64_t> nodes);
+  // ParseError for refused types and wrong node counts. The type id is taken as the file holds
+  // it, so an id beyond VTK's range is refused rather than wrapped onto a valid one.
+  void add(Mesh& mesh, std::int64_t file_cell, std::int64_t vtk_type, std::span<const std::int64_t> nodes);
 
   // Sets mesh.source_cells when the conversion was not one-to-one and appends one note per
   // converted type ("split 60 pentagonal_prism cells into 3 wedges each").
@@ -41,15 +42,17 @@ class CellConverter {
     std::int64_t produced = 0;
   };
   std::vector<std::int64_t> source_;
-  std::map<int, Tally> converted_;  // by VTK id, for the notes
+  std::map<std::int64_t, Tally> converted_;  // by VTK id, for the notes
   bool identity_ = true;
   std::int64_t expected_next_ = 0;
 };
 
-// Cell data of the file's cells, mapped onto the mesh's cells through mesh.source_cells.
-DataArray map_cell_data(const DataArray& file_cells, const std::vector<std::int64_t>& source_cells);
+// Cell data of the file's cells, mapped onto the mesh's cells: unchanged when the conversion
+// kept every cell as it was (no source_cells, same count), else through mesh.source_cells, which
+// is also empty when every cell was dropped (vertices only), so the data become empty too.
+DataArray map_cell_data(const DataArray& file_cells, const Mesh& mesh);
 
 // VTK's name of a cell type id ("pentagonal_prism"), or "VTK type N".
-std::string vtk_cell_type_name(int vtk_type);
+std::string vtk_cell_type_name(std::int64_t vtk_type);
 
 }  // namespace pbvr::core::io

@@ -32,6 +32,17 @@ std::int64_t checked_product(std::int64_t a, std::int64_t b, std::int64_t c, std
   return abc;
 }
 
+void require_integer_type(ScalarType type, std::string_view what) {
+  if (is_floating(type)) fail(cat(what, ": type ", scalar_type_name(type), " is not an integer type"));
+}
+
+void check_implicit_grid(std::int64_t nodes, bool has_data, std::string_view what) {
+  if (!has_data && nodes > kMaxImplicitGridNodes) {
+    fail(cat(what, ": a grid of ", nodes, " nodes without data arrays; pbvr builds at most ", kMaxImplicitGridNodes,
+             " nodes that no array in the file accounts for"));
+  }
+}
+
 bool parse_number(std::string_view token, double& out) {
   if (token.empty()) return false;
   const char* begin = token.data();

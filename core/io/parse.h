@@ -10,6 +10,7 @@
 #include <string_view>
 #include <utility>
 
+#include "core/array.h"
 #include "core/status.h"
 
 namespace pbvr::core::io {
@@ -42,6 +43,16 @@ Result<std::string> read_file(const std::filesystem::path& path);
 
 // a * b * c with overflow checks: fails with `what` in the message.
 std::int64_t checked_product(std::int64_t a, std::int64_t b, std::int64_t c, std::string_view what);
+
+// Index arrays (connectivity, offsets, cell types) must hold integers: a floating value would be
+// truncated, and one beyond the integer range has no defined conversion.
+void require_integer_type(ScalarType type, std::string_view what);
+
+// Image and rectilinear grids are implicit: their nodes and cells cost memory that the file does
+// not hold. A grid with data arrays is vouched for by them (each array's size was checked against
+// the file before it was allocated); one without is built up to kMaxImplicitGridNodes nodes.
+inline constexpr std::int64_t kMaxImplicitGridNodes = std::int64_t{1} << 24;
+void check_implicit_grid(std::int64_t nodes, bool has_data, std::string_view what);
 
 // Full-token number parsing; false when `token` is not entirely a number of that kind.
 bool parse_number(std::string_view token, double& out);

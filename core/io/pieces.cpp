@@ -1,8 +1,10 @@
 #include "core/io/pieces.h"
 
+#include <algorithm>
 #include <cstring>
 
 #include "core/io/parse.h"
+#include "core/validate.h"
 
 namespace pbvr::core::io {
 
@@ -37,7 +39,10 @@ Mesh combine_pieces(std::vector<Mesh> pieces, const std::vector<std::string>& pi
   std::int64_t dropped = 0;
   if (drop_ghost_cells) {
     for (Mesh& piece : pieces) {
-      if (piece.ghost_cells.empty()) continue;
+      if (std::none_of(piece.ghost_cells.begin(), piece.ghost_cells.end(), [](std::uint8_t g) { return (g & 1) != 0; })) {
+        piece.ghost_cells.clear();
+        continue;
+      }
       Mesh kept;
       kept.points = std::move(piece.points);
       std::vector<std::int64_t> kept_cells;
@@ -48,7 +53,7 @@ Mesh combine_pieces(std::vector<Mesh> pieces, const std::vector<std::string>& pi
         }
         kept.add_cell(piece.cell_types[e], std::span(piece.connectivity).subspan(piece.offsets[e], piece.offsets[e + 1] - piece.offsets[e]));
         kept_cells.push_back(e);
-        if (!piece.source_cells.empty()) kept.source_cells.push_back(piece.source_cells[e]);
+        kept.source_cells.push_back(piece.source_cells.empty() ? e : piece.source_cells[e]);
       }
       for (Field& f : piece.fields) {
         if (f.association == Association::cell) {
@@ -66,6 +71,10 @@ Mesh combine_pieces(std::vector<Mesh> pieces, const std::vector<std::string>& pi
   }
   if (dropped > 0) notes.push_back(cat("dropped ", dropped, " ghost cells (duplicates of cells in other pieces)"));
   if (pieces.size() == 1) return std::move(pieces.front());
+  for (std::size_t p = 0; p < pieces.size(); ++p) {
+    const Status structure = check_structure(pieces[p].view(), piece_names[p]);
+    if (!structure.ok()) fail(structure.code, structure.message);
+  }
 
   Mesh out = std::move(pieces.front());
   for (std::size_t p = 1; p < pieces.size(); ++p) {

@@ -77,7 +77,10 @@ Result<LoadedMesh> read_series_step(const Series& series, std::size_t step, cons
   std::vector<std::string> names;
   for (const auto& file : s.files) {
     if (is_series(file)) return error(Code::invalid_argument, DataLoc{.file = series.file.string()}, cat("step file ", file.string(), " is itself a series"));
-    PBVR_ASSIGN_OR_RETURN(LoadedMesh part, read_mesh(file, options));
+    auto read = read_mesh(file, options);
+    // The part's message names the part; the series and step say where it was listed.
+    if (!read.ok()) return error(read.status().code, DataLoc{.file = series.file.string(), .step = static_cast<std::int64_t>(step)}, read.status().message);
+    LoadedMesh part = std::move(read).value();
     out.format = part.format;
     for (auto& note : part.notes) out.notes.push_back(s.files.size() > 1 ? cat(file.filename().string(), ": ", note) : note);
     parts.push_back(std::move(part.mesh));

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cmath>
 #include <cstring>
 #include <optional>
 
@@ -87,10 +88,10 @@ class LegacyReader {
   std::size_t pos_ = 0;
   std::int64_t line_no_ = 0;
   bool binary_ = false;
-  int version_major_ = 0;
   std::string dataset_;
   std::optional<Association> attribute_;
   std::int64_t attribute_count_ = 0;
+  std::optional<std::int64_t> point_data_count_, cell_data_count_;  // as POINT_DATA / CELL_DATA declare
 
   std::optional<DataArray> points_;
   std::optional<DataArray> cells_legacy_;  // "n id id ..." records
@@ -146,10 +147,6 @@ class LegacyReader {
     if (!raw_line(line) || line.find("vtk DataFile Version") == std::string_view::npos) {
       error_here("not a legacy VTK file (no '# vtk DataFile Version' header)");
     }
-    const auto v = line.find("Version");
-    Tokenizer tok(line.substr(v + 7));
-    const std::string_view version = tok.next();
-    version_major_ = version.empty() ? 0 : version[0] - '0';
     if (!raw_line(line)) error_here("missing title line");
     const std::vector<std::string_view> mode = next_line();
     if (mode.size() != 1) error_here("expected ASCII or BINARY");
@@ -187,6 +184,7 @@ class LegacyReader {
       std::memcpy(out.bytes.data(), text_.data() + pos_, static_cast<std::size_t>(bytes));
       swap_bytes(out.bytes.data(), static_cast<std::size_t>(count), size);  // legacy binary is big-endian
       pos_ += static_cast<std::size_t>(bytes);
+      skip_binary_newline();
       return out;
     }
     if (static_cast<std::size_t>(count) > (text_.size() - pos_) / 2 + 1) {
@@ -211,10 +209,11 @@ class LegacyReader {
       } else {
         std::int64_t v = 0;
         if (!parse_number(t, v)) {
-          // Some writers put integral values like "4.0" in integer arrays.
+          // Some writers put integral values like "4.0" in integer arrays. The range test comes
+          // first: converting a double beyond int64 (or NaN) is undefined.
           const double d = real(t, what);
+          if (!(d >= -0x1p63 && d < 0x1p63) || std::trunc(d) != d) error_here(cat(what, ": '", t, "' is not an integer"));
           v = static_cast<std::int64_t>(d);
-          if (static_cast<double>(v) != d) error_here(cat(what, ": '", t, "' is not an integer"));
         }
         switch (*type) {
           case ScalarType::int8: { const auto x = static_cast<std::int8_t>(v); std::memcpy(dst, &x, 1); break; }
@@ -238,8 +237,11 @@ class LegacyReader {
   void skip_values(std::int64_t count, std::size_t binary_size, const std::string& what) {
     if (binary_) {
       const std::int64_t bytes = checked_product(count, static_cast<std::int64_t>(binary_size), 1, what);
-      if (static_cast<std::size_t>(bytes) > text_.size() - pos_) error_here(cat(what, ": data end early"));
+      if (static_cast<std::size_t>(bytes) > text_.size() - pos_) {
+        error_here(cat(what, ": ", bytes, " binary bytes declared, ", text_.size() - pos_, " remain"));
+      }
       pos_ += static_cast<std::size_t>(bytes);
+      skip_binary_newline();
       return;
     }
     Tokenizer tok(text_, pos_);
@@ -247,6 +249,12 @@ class LegacyReader {
       if (tok.next().empty()) error_here(cat(what, ": data end after ", i, " of ", count, " values"));
     }
     pos_ = tok.position();
+  }
+
+  // VTK ends binary data with a newline before the next keyword. Consuming it here lets
+  // next_starts_with() see a keyword that directly follows (METADATA after an array).
+  void skip_binary_newline() {
+    if (pos_ < text_.size() && text_[pos_] == '\n') ++pos_;
   }
 
   // VTK 5.x may follow an array with a METADATA block that ends at a blank line.
@@ -288,14 +296,17 @@ class LegacyReader {
     } else if (kw == "cells") {
       need(line, 3, "CELLS n size");
       const std::int64_t n = integer(line[1], "CELLS"), size = integer(line[2], "CELLS");
-      if (version_major_ >= 5) {
-        // CELLS nOffsets nConnectivity, then OFFSETS type / values, CONNECTIVITY type / values.
+      // The form is told by what follows, not by the version line: writers differ in both.
+      if (next_starts_with("offsets")) {
+        // VTK 5.1: CELLS nOffsets nConnectivity, then OFFSETS type / values, CONNECTIVITY type / values.
         const auto off = next_line();
-        if (off.size() < 2 || lower(off[0]) != "offsets") error_here("expected 'OFFSETS type' after CELLS");
+        if (off.size() < 2) error_here("expected 'OFFSETS type' after CELLS");
         offsets_ = values(off[1], n, 1, "OFFSETS");
+        require_integer_type(offsets_->type, "OFFSETS");
         const auto con = next_line();
         if (con.size() < 2 || lower(con[0]) != "connectivity") error_here("expected 'CONNECTIVITY type' after OFFSETS");
         connectivity_ = values(con[1], size, 1, "CONNECTIVITY");
+        require_integer_type(connectivity_->type, "CONNECTIVITY");
         cells_declared_ = n > 0 ? n - 1 : 0;
       } else {
         cells_legacy_ = values("vtkIdType", size, 1, "CELLS");
@@ -321,6 +332,7 @@ class LegacyReader {
       need(line, 2, cat(line[0], " n"));
       attribute_ = kw == "point_data" ? Association::node : Association::cell;
       attribute_count_ = integer(line[1], line[0]);
+      (kw == "point_data" ? point_data_count_ : cell_data_count_) = attribute_count_;
     } else if (kw == "scalars") {
       need(line, 3, "SCALARS name type [components]");
       require_attribute_section("SCALARS");
@@ -419,7 +431,7 @@ class LegacyReader {
         if (n < 0 || n > rec.count - p) error_here(cat("cell ", e, " declares ", n, " nodes, beyond the CELLS data"));
         ids.resize(n);
         for (std::int64_t k = 0; k < n; ++k) ids[k] = rec.as_int(p++);
-        converter.add(mesh, e, static_cast<int>(types.as_int(e)), ids);
+        converter.add(mesh, e, types.as_int(e), ids);
       }
       if (p != rec.count) error_here(cat("CELLS size ", rec.count, " does not match its ", cells, " cells (", p, " used)"));
     } else if (offsets_) {
@@ -429,7 +441,7 @@ class LegacyReader {
         if (start < 0 || end < start || end > con.count) error_here(cat("cell ", e, ": offsets [", start, ", ", end, ") outside the connectivity"));
         ids.resize(end - start);
         for (std::int64_t k = start; k < end; ++k) ids[k - start] = con.as_int(k);
-        converter.add(mesh, e, static_cast<int>(types.as_int(e)), ids);
+        converter.add(mesh, e, types.as_int(e), ids);
       }
     }
     converter.finish(mesh, notes_);
@@ -443,9 +455,24 @@ class LegacyReader {
       if (f.data.tuples != expected) {
         error_here(cat(association_name(f.association), " field '", f.name, "' has ", f.data.tuples, " tuples, expected ", expected));
       }
-      DataArray data = f.association == Association::cell ? map_cell_data(f.data, mesh.source_cells) : std::move(f.data);
+      DataArray data = f.association == Association::cell ? map_cell_data(f.data, mesh) : std::move(f.data);
       mesh.fields.push_back({f.name, f.association, std::move(data)});
     }
+  }
+
+  // A structured dataset's node and cell counts follow from DIMENSIONS; the attribute sections
+  // must agree with them before any grid is built, and for implicit grids (no POINTS) the
+  // attributes are what vouches for the grid's size. (The sections are on different lines, so
+  // the messages give none.)
+  void check_grid_counts(std::int64_t nodes, std::int64_t cells, bool implicit) const {
+    const std::string dims = cat("DIMENSIONS ", dims_[0], " x ", dims_[1], " x ", dims_[2]);
+    if (point_data_count_ && *point_data_count_ != nodes) {
+      fail(cat("POINT_DATA declares ", *point_data_count_, " values, ", dims, " has ", nodes, " nodes"));
+    }
+    if (cell_data_count_ && *cell_data_count_ != cells) {
+      fail(cat("CELL_DATA declares ", *cell_data_count_, " values, ", dims, " has ", cells, " cells"));
+    }
+    if (implicit) check_implicit_grid(nodes, !fields_.empty(), dims);
   }
 
   LoadedMesh build() {
@@ -454,6 +481,8 @@ class LegacyReader {
     if (dataset_ == "unstructured_grid") {
       mesh = build_unstructured();
     } else {
+      const std::int64_t nodes = checked_product(dims_[0], dims_[1], dims_[2], "DIMENSIONS");
+      check_grid_counts(nodes, structured_cell_count(dims_), dataset_ != "structured_grid");
       DataArray points;
       if (dataset_ == "structured_grid") {
         points = take_points();
@@ -463,8 +492,8 @@ class LegacyReader {
         std::vector<double> axis[3];
         for (int a = 0; a < 3; ++a) {
           if (!axes_[a]) error_here(cat("RECTILINEAR_GRID without ", static_cast<char>('X' + a), "_COORDINATES"));
-          for (std::int64_t i = 0; i < axes_[a]->tuples; ++i) axis[a].push_back(axes_[a]->get(i, 0));
           if (axes_[a]->tuples != dims_[a]) error_here(cat(static_cast<char>('X' + a), "_COORDINATES has ", axes_[a]->tuples, " values, DIMENSIONS says ", dims_[a]));
+          for (std::int64_t i = 0; i < axes_[a]->tuples; ++i) axis[a].push_back(axes_[a]->get(i, 0));
         }
         points = rectilinear_points(axis[0], axis[1], axis[2]);
       }

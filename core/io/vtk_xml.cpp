@@ -5,8 +5,10 @@
 #include "core/io/vtk_xml.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <limits>
+#include <optional>
 
 #include <pugixml.hpp>
 
@@ -162,41 +164,71 @@ struct XmlFile {
     return v;
   }
 
-  // Reads a binary array (header + data, or header + zlib blocks) of exactly `bytes` bytes.
-  void read_binary(ByteStream& in, std::byte* out, std::size_t bytes, const std::string& what) const {
+  // The sizes a binary array's header declares: one byte count, or zlib's block count, block
+  // size, last block size and compressed block sizes (VTK's layout).
+  struct BinaryLayout {
+    bool zlib = false;
+    std::uint64_t block_size = 0;
+    std::uint64_t last_size = 0;        // 0: the last block is full
+    std::vector<std::uint64_t> blocks;  // compressed size of each block
+  };
+
+  // Reads and checks the header of a binary array that must hold exactly `bytes` bytes: the sizes
+  // must add up to it, and the data the header announces must fit in what the input still holds,
+  // so the caller allocates only what the file can fill.
+  BinaryLayout read_binary_header(ByteStream& in, std::uint64_t bytes, const std::string& what) const {
+    BinaryLayout layout;
     if (!zlib) {
       const std::uint64_t declared = read_header_word(in, what);
       if (declared != bytes) fail(cat(what, ": header declares ", declared, " bytes, the array needs ", bytes));
-      in.read(out, bytes, what);
-      return;
+      if (bytes > in.remaining_bound()) fail(cat(what, ": data end after at most ", in.remaining_bound(), " of ", bytes, " bytes"));
+      return layout;
     }
+    layout.zlib = true;
     const std::uint64_t blocks = read_header_word(in, what);
-    const std::uint64_t block_size = read_header_word(in, what);
-    const std::uint64_t last_size = read_header_word(in, what);
+    layout.block_size = read_header_word(in, what);
+    layout.last_size = read_header_word(in, what);
     if (blocks > in.remaining_bound() / header_size) fail(cat(what, ": header declares ", blocks, " zlib blocks, more than the data can hold"));
-    if (blocks > 0 && (block_size == 0 || last_size > block_size)) {
-      fail(cat(what, ": inconsistent zlib header (block size ", block_size, ", last block ", last_size, ")"));
+    if (blocks > 0 && (layout.block_size == 0 || layout.last_size > layout.block_size)) {
+      fail(cat(what, ": inconsistent zlib header (block size ", layout.block_size, ", last block ", layout.last_size, ")"));
     }
     std::uint64_t total = 0;
-    if (blocks > 0 && (__builtin_mul_overflow(blocks - 1, block_size, &total) ||
-                       __builtin_add_overflow(total, last_size == 0 ? block_size : last_size, &total))) {
+    if (blocks > 0 && (__builtin_mul_overflow(blocks - 1, layout.block_size, &total) ||
+                       __builtin_add_overflow(total, layout.last_size == 0 ? layout.block_size : layout.last_size, &total))) {
       fail(cat(what, ": zlib header sizes overflow"));
     }
     if (total != bytes) fail(cat(what, ": zlib header declares ", total, " uncompressed bytes, the array needs ", bytes));
-    std::vector<std::uint64_t> sizes(blocks);
+    layout.blocks.resize(blocks);
     std::uint64_t compressed_total = 0;
-    for (auto& s : sizes) {
-      s = read_header_word(in, what);
-      compressed_total += s;
+    for (std::uint64_t b = 0; b < blocks; ++b) {
+      layout.blocks[b] = read_header_word(in, what);
+      if (__builtin_add_overflow(compressed_total, layout.blocks[b], &compressed_total)) fail(cat(what, ": zlib block sizes overflow"));
+      if (raw_block_size(layout, b) / kMaxInflateRatio > layout.blocks[b]) {
+        fail(cat(what, ": zlib block ", b, " of ", layout.blocks[b], " bytes cannot inflate to the ", raw_block_size(layout, b),
+                 " bytes the header declares"));
+      }
     }
     if (compressed_total > in.remaining_bound()) {
-      fail(cat(what, ": zlib blocks declare ", compressed_total, " bytes, only ", in.remaining_bound(), " remain"));
+      fail(cat(what, ": zlib blocks declare ", compressed_total, " compressed bytes, only ", in.remaining_bound(), " remain"));
+    }
+    return layout;
+  }
+
+  static std::uint64_t raw_block_size(const BinaryLayout& layout, std::uint64_t b) {
+    return b + 1 == layout.blocks.size() && layout.last_size != 0 ? layout.last_size : layout.block_size;
+  }
+
+  // Reads the data the header announced into out (`bytes` bytes).
+  void read_binary_data(ByteStream& in, const BinaryLayout& layout, std::byte* out, std::size_t bytes, const std::string& what) const {
+    if (!layout.zlib) {
+      in.read(out, bytes, what);
+      return;
     }
     std::vector<std::byte> block;
     std::size_t done = 0;
-    for (std::uint64_t b = 0; b < blocks; ++b) {
-      const std::size_t raw_size = (b + 1 == blocks && last_size != 0) ? last_size : block_size;
-      block.resize(sizes[b]);
+    for (std::size_t b = 0; b < layout.blocks.size(); ++b) {
+      const std::size_t raw_size = raw_block_size(layout, b);
+      block.resize(layout.blocks[b]);
       in.read(block.data(), block.size(), what);
       inflate_exact(block.data(), block.size(), out + done, raw_size, cat(what, ": zlib block ", b));
       done += raw_size;
@@ -219,15 +251,19 @@ struct XmlFile {
     const std::int64_t bytes = checked_product(values, static_cast<std::int64_t>(scalar_size(*type)), 1, what);
     const std::string format = attr(node, "format");
 
-    auto allocate = [&](std::size_t bound) {
+    // Every encoding needs some minimum of input per value: ascii two characters, raw its size,
+    // zlib at least 1/kMaxInflateRatio of it. A count the input cannot hold fails here, before
+    // anything is allocated.
+    auto check_bound = [&](std::size_t bound) {
       if (static_cast<std::uint64_t>(bytes) > bound) {
         fail(cat(what, ": ", tuples, " tuples need ", bytes, " bytes, the file holds at most ", bound));
       }
-      return DataArray::make(*type, static_cast<int>(file_components), tuples);
     };
+    auto make = [&] { return DataArray::make(*type, static_cast<int>(file_components), tuples); };
     if (format == "ascii") {
       const std::string_view text = node.child_value();
-      DataArray out = allocate(static_cast<std::size_t>(text.size() / 2 + 1) * scalar_size(*type));
+      check_bound(static_cast<std::size_t>(text.size() / 2 + 1) * scalar_size(*type));
+      DataArray out = make();
       parse_ascii(text, out, what);
       return out;
     }
@@ -243,8 +279,10 @@ struct XmlFile {
     } else {
       fail(cat(what, ": format '", format, "' is not ascii, binary or appended"));
     }
-    DataArray out = allocate(zlib ? in.remaining_bound() * kMaxInflateRatio + 4096 : in.remaining_bound());
-    read_binary(in, out.bytes.data(), out.bytes.size(), what);
+    check_bound(zlib ? in.remaining_bound() * kMaxInflateRatio + 4096 : in.remaining_bound());
+    const BinaryLayout layout = read_binary_header(in, static_cast<std::uint64_t>(bytes), what);
+    DataArray out = make();
+    read_binary_data(in, layout, out.bytes.data(), out.bytes.size(), what);
     if (big_endian) swap_bytes(out.bytes.data(), static_cast<std::size_t>(values), scalar_size(*type));
     return out;
   }
@@ -265,11 +303,21 @@ pugi::xml_node find_array(const pugi::xml_node& parent, const char* name) {
   return {};
 }
 
-// Point or cell data of a piece: every DataArray becomes a field; vtkGhostType cell data become
-// the ghost marks. Arrays of unsupported types are skipped with a note.
-void read_attributes(const XmlFile& f, const pugi::xml_node& data, Association association, std::int64_t tuples,
-                     const std::vector<std::int64_t>& source_cells, Mesh& mesh, std::vector<std::string>& notes) {
-  if (!data) return;
+// Point or cell data of a piece, read before they are attached to the mesh (for implicit grids,
+// they are what vouches for the grid's size).
+struct Attributes {
+  std::vector<Field> fields;
+  std::optional<DataArray> ghosts;  // vtkGhostType cell data
+
+  bool empty() const { return fields.empty() && !ghosts; }
+};
+
+// Every DataArray becomes a field; vtkGhostType cell data become the ghost marks. Arrays of
+// unsupported types are skipped with a note.
+Attributes read_attributes(const XmlFile& f, const pugi::xml_node& data, Association association, std::int64_t tuples,
+                           std::vector<std::string>& notes) {
+  Attributes out;
+  if (!data) return out;
   for (pugi::xml_node a : data.children("DataArray")) {
     const std::string name = attr(a, "Name");
     const std::string what = cat(association_name(association), " data array '", name, "'");
@@ -279,15 +327,26 @@ void read_attributes(const XmlFile& f, const pugi::xml_node& data, Association a
     }
     DataArray values = f.read_array(a, tuples, -1, what);
     if (name == "vtkGhostType") {
-      if (association == Association::cell) {
-        const DataArray mapped = map_cell_data(values, source_cells);
-        mesh.ghost_cells.resize(mapped.tuples);
-        for (std::int64_t e = 0; e < mapped.tuples; ++e) mesh.ghost_cells[e] = static_cast<std::uint8_t>(mapped.get(e, 0));
-      }
+      require_integer_type(values.type, what);
+      if (association == Association::cell) out.ghosts = std::move(values);
       continue;
     }
-    if (association == Association::cell) values = map_cell_data(values, source_cells);
-    mesh.fields.push_back({name, association, std::move(values)});
+    out.fields.push_back({name, association, std::move(values)});
+  }
+  return out;
+}
+
+// Adds attributes read for the file's nodes or cells to the mesh; cell data follow the cell
+// conversion.
+void attach(Attributes attributes, Mesh& mesh) {
+  for (Field& field : attributes.fields) {
+    if (field.association == Association::cell) field.data = map_cell_data(field.data, mesh);
+    mesh.fields.push_back(std::move(field));
+  }
+  if (attributes.ghosts) {
+    const DataArray mapped = map_cell_data(*attributes.ghosts, mesh);
+    mesh.ghost_cells.resize(mapped.tuples);
+    for (std::int64_t e = 0; e < mapped.tuples; ++e) mesh.ghost_cells[e] = static_cast<std::uint8_t>(mapped.component(0).as_int(e));
   }
 }
 
@@ -308,28 +367,39 @@ Mesh read_unstructured_piece(const XmlFile& f, const pugi::xml_node& piece, std:
     if (!conn_node || !off_node || !types_node) fail("<Cells> needs connectivity, offsets and types arrays");
     const DataArray offsets = f.read_array(off_node, cells, 1, "cell offsets");
     const DataArray types = f.read_array(types_node, cells, 1, "cell types");
-    const std::int64_t conn_size = cells == 0 ? 0 : static_cast<std::int64_t>(offsets.get(cells - 1, 0));
-    if (conn_size < 0) fail(cat("cell offsets end at ", conn_size));
-    // Offsets come before the connectivity they index: check the size against the file first.
+    require_integer_type(offsets.type, "cell offsets");
+    require_integer_type(types.type, "cell types");
+    const ArrayView off_view = offsets.component(0), type_view = types.component(0);
+    // Offsets (each cell's end in the connectivity) come before the connectivity they index:
+    // they must not decrease, and the last one is its size, checked against the file next.
+    std::int64_t conn_size = 0;
+    for (std::int64_t e = 0; e < cells; ++e) {
+      const std::int64_t end = off_view.as_int(e);
+      if (end < conn_size) {
+        fail(cat("cell ", e, " (", vtk_cell_type_name(type_view.as_int(e)), "): offset ", end, " is less than the previous offset ",
+                 conn_size, " (offsets must not decrease)"));
+      }
+      conn_size = end;
+    }
     const DataArray conn = f.read_array(conn_node, conn_size, 1, "cell connectivity");
+    require_integer_type(conn.type, "cell connectivity");
     CellConverter converter;
     std::vector<std::int64_t> ids;
     std::int64_t start = 0;
-    const ArrayView off_view = offsets.component(0), type_view = types.component(0), conn_view = conn.component(0);
+    const ArrayView conn_view = conn.component(0);
     mesh.cell_types.reserve(cells);
     mesh.connectivity.reserve(conn_size);
     for (std::int64_t e = 0; e < cells; ++e) {
       const std::int64_t end = off_view.as_int(e);
-      if (end < start || end > conn_size) fail(cat("cell ", e, ": offset ", end, " outside [", start, ", ", conn_size, "]"));
       ids.resize(end - start);
       for (std::int64_t k = start; k < end; ++k) ids[k - start] = conn_view.as_int(k);
-      converter.add(mesh, e, static_cast<int>(type_view.as_int(e)), ids);
+      converter.add(mesh, e, type_view.as_int(e), ids);
       start = end;
     }
     converter.finish(mesh, notes);
   }
-  read_attributes(f, piece.child("PointData"), Association::node, points, {}, mesh, notes);
-  read_attributes(f, piece.child("CellData"), Association::cell, cells, mesh.source_cells, mesh, notes);
+  attach(read_attributes(f, piece.child("PointData"), Association::node, points, notes), mesh);
+  attach(read_attributes(f, piece.child("CellData"), Association::cell, cells, notes), mesh);
   return mesh;
 }
 
@@ -348,6 +418,9 @@ Mesh read_structured_piece(const XmlFile& f, const std::string& type, const pugi
                            const pugi::xml_node& piece, std::vector<std::string>& notes) {
   const GridDims dims = extent_dims(piece);
   const std::int64_t points = checked_product(dims[0], dims[1], dims[2], "Extent");
+  // The data come first: for image and rectilinear grids they vouch for the grid's size.
+  Attributes node_data = read_attributes(f, piece.child("PointData"), Association::node, points, notes);
+  Attributes cell_data = read_attributes(f, piece.child("CellData"), Association::cell, structured_cell_count(dims), notes);
   DataArray coords;
   if (type == "StructuredGrid") {
     const pugi::xml_node p = piece.child("Points").child("DataArray");
@@ -364,17 +437,19 @@ Mesh read_structured_piece(const XmlFile& f, const std::string& type, const pugi
       ++a;
     }
     if (a != 3) fail("<Coordinates> needs three DataArrays");
+    check_implicit_grid(points, !node_data.empty() || !cell_data.empty(), "<Piece> Extent");
     coords = rectilinear_points(axes[0], axes[1], axes[2]);
   } else {  // ImageData
     const std::vector<double> origin = grid.attribute("Origin") ? numbers_attr(grid, "Origin", 3) : std::vector<double>{0, 0, 0};
     const std::vector<double> spacing = grid.attribute("Spacing") ? numbers_attr(grid, "Spacing", 3) : std::vector<double>{1, 1, 1};
     const std::vector<double> extent = numbers_attr(piece, "Extent", 6);
+    const std::vector<double> d = grid.attribute("Direction") ? numbers_attr(grid, "Direction", 9) : std::vector<double>{};
     const std::array<double, 3> o = {origin[0] + extent[0] * spacing[0], origin[1] + extent[2] * spacing[1],
                                      origin[2] + extent[4] * spacing[2]};
+    check_implicit_grid(points, !node_data.empty() || !cell_data.empty(), "<Piece> Extent");
     coords = image_points(dims, o, {spacing[0], spacing[1], spacing[2]});
-    if (grid.attribute("Direction")) {
+    if (!d.empty()) {
       // x = origin + D * (index * spacing): apply D about the origin.
-      const std::vector<double> d = numbers_attr(grid, "Direction", 9);
       double* p = coords.data_as<double>();
       for (std::int64_t i = 0; i < points; ++i, p += 3) {
         const double l[3] = {p[0] - origin[0], p[1] - origin[1], p[2] - origin[2]};
@@ -385,8 +460,8 @@ Mesh read_structured_piece(const XmlFile& f, const std::string& type, const pugi
   auto built = structured_mesh(dims, std::move(coords));
   if (!built.ok()) fail(built.status().code, built.status().message);
   Mesh mesh = std::move(built).value();
-  read_attributes(f, piece.child("PointData"), Association::node, points, {}, mesh, notes);
-  read_attributes(f, piece.child("CellData"), Association::cell, mesh.cell_count(), {}, mesh, notes);
+  attach(std::move(node_data), mesh);
+  attach(std::move(cell_data), mesh);
   return mesh;
 }
 
@@ -460,8 +535,9 @@ Result<Series> read_pvd(const std::filesystem::path& path) {
       const std::string file = attr(ds, "file");
       if (file.empty()) fail(cat("<DataSet> ", index, " has no file attribute"));
       double time = static_cast<double>(index);
-      if (ds.attribute("timestep") && !parse_number(attr(ds, "timestep"), time)) {
-        fail(cat("<DataSet> ", index, ": timestep '", attr(ds, "timestep"), "' is not a number"));
+      // A NaN time would also break the sort below (it orders nothing).
+      if (ds.attribute("timestep") && (!parse_number(attr(ds, "timestep"), time) || !std::isfinite(time))) {
+        fail(cat("<DataSet> ", index, ": timestep '", attr(ds, "timestep"), "' is not a finite number"));
       }
       auto step = std::find_if(series.steps.begin(), series.steps.end(), [&](const SeriesStep& s) { return s.time == time; });
       if (step == series.steps.end()) {

@@ -17,6 +17,7 @@ add_library(pbvr_core STATIC
   generate.cpp
   reference.cpp
   node_particles.cpp
+  splat_cpu.cpp
   io/parse.cpp
   io/codec.cpp
   io/cells.cpp

@@ -18,6 +18,9 @@ layout(std430, binding = 2) readonly buffer Samples { uint64_t samples[]; };
 layout(std430, binding = 3) buffer Sums { vec4 sums[]; };
 layout(push_constant) uniform Push { PassConstants pass; };
 
+vec4 table_entry(uint i) { return tf[i]; }
+
+#include "shared/table_body.h"
 #include "samples.glsl"
 
 // A headlight: ambient plus two-sided diffuse along the view direction.

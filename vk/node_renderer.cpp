@@ -150,15 +150,30 @@ core::Result<core::Image> NodeRenderer::render(const core::Camera& camera, const
   const Buffer* splat_buffers[] = {&params_, &table_, &nodes_, &corners_, &cells_, &connectivity_, &samples_, &counters_, &gradients_};
   const Buffer* accumulate_buffers[] = {&params_, &table_, &samples_, &sums_};
   int done = 0, passes = 0;
-  // One submission per pass keeps each command buffer short and lets progress be reported.
+  double clear_s = 0.0, splat_s = 0.0, accumulate_s = 0.0;
+  // One submission per pass keeps each command buffer short and lets progress be reported;
+  // with profile_phases each phase is its own submission, timed.
+  std::vector<std::function<void(VkCommandBuffer)>> phases;
+  auto run = [&](double* elapsed) -> core::Status {
+    const auto t = std::chrono::steady_clock::now();
+    PBVR_TRY(submit_and_wait(device_, [&](VkCommandBuffer cmd) {
+      for (const auto& phase : phases) phase(cmd);
+    }));
+    if (elapsed != nullptr) *elapsed += seconds_since(t);
+    phases.clear();
+    return core::Status::success();
+  };
   while (done < options.repetitions) {
     const auto k = static_cast<std::uint32_t>(std::min<int>(static_cast<int>(reps_per_pass_), options.repetitions - done));
     const bool first = done == 0;
-    PBVR_TRY(submit_and_wait(device_, [&](VkCommandBuffer cmd) {
+    gpu::PassConstants pass{static_cast<std::uint32_t>(done), k, 0, 0};
+    phases.push_back([&, first, k](VkCommandBuffer cmd) {
       if (first) vkCmdFillBuffer(cmd, sums_.handle, 0, VK_WHOLE_SIZE, 0);
       vkCmdFillBuffer(cmd, samples_.handle, 0, std::uint64_t{p.sample_count} * 8 * k, 0xFFFFFFFFu);
       compute_barrier(cmd);
-      gpu::PassConstants pass{static_cast<std::uint32_t>(done), k, 0, 0};
+    });
+    if (options.profile_phases) PBVR_TRY(run(&clear_s));
+    phases.push_back([&, k, pass](VkCommandBuffer cmd) mutable {
       const std::uint64_t per_dispatch = std::uint64_t{max_groups} * PBVR_WORKGROUP_SIZE;
       for (std::uint64_t first_node = 0; first_node < node_count_; first_node += per_dispatch) {
         pass.item_offset = static_cast<std::uint32_t>(first_node);
@@ -166,9 +181,13 @@ core::Result<core::Image> NodeRenderer::render(const core::Camera& camera, const
         splat_.dispatch(device_, cmd, splat_buffers, &pass, sizeof pass, groups_for(pass.item_count, PBVR_WORKGROUP_SIZE), k);
       }
       compute_barrier(cmd);
+    });
+    if (options.profile_phases) PBVR_TRY(run(&splat_s));
+    phases.push_back([&, pass](VkCommandBuffer cmd) {
       accumulate_.dispatch(device_, cmd, accumulate_buffers, &pass, sizeof pass, pgx, pgy);
       compute_barrier(cmd);
-    }));
+    });
+    PBVR_TRY(run(options.profile_phases ? &accumulate_s : nullptr));
     done += static_cast<int>(k);
     ++passes;
     if (options.progress) options.progress(done, options.repetitions);
@@ -196,6 +215,9 @@ core::Result<core::Image> NodeRenderer::render(const core::Camera& camera, const
     stats->upload_s = upload_s;
     stats->projection_s = projection_s;
     stats->readback_s = seconds_since(readback_started);
+    stats->clear_s = clear_s;
+    stats->splat_s = splat_s;
+    stats->accumulate_s = accumulate_s;
   }
   return image;
 }

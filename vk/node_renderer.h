@@ -30,6 +30,9 @@ struct RenderOptions {
   double line_radius_pixels = 1.0;
   // Called after each pass with (repetitions done, R).
   std::function<void(int, int)> progress;
+  // Submit clear, splat and accumulate separately and time each on the host (benchmarks; it
+  // adds a submission per phase).
+  bool profile_phases = false;
 };
 
 struct RenderStats {
@@ -37,6 +40,7 @@ struct RenderStats {
   int passes = 0;
   int reps_per_pass = 0;
   double upload_s = 0.0, projection_s = 0.0, readback_s = 0.0;
+  double clear_s = 0.0, splat_s = 0.0, accumulate_s = 0.0;  // with profile_phases
 };
 
 class NodeRenderer {

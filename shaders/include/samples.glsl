@@ -1,6 +1,7 @@
 // The sample buffers: K repetitions of W L x H L packed (depth, payload) values (method.md §2),
 // 0xFFFFFFFFFFFFFFFF where nothing was drawn. The payload is the particle's scalar (float bits),
 // or, with shading, its table coordinate (16 bits) and octahedral normal (2 x 8 bits).
+// Needs `params` and table_body.h.
 #ifndef PBVR_SAMPLES_GLSL
 #define PBVR_SAMPLES_GLSL
 
@@ -22,23 +23,6 @@ vec3 from_octahedral(vec2 p) {
   if (n.z < 0.0) n.xy = (1.0 - abs(n.yx)) * vec2(n.x >= 0.0 ? 1.0 : -1.0, n.y >= 0.0 ? 1.0 : -1.0);
   return normalize(n);
 }
-
-// Table coordinate in [0, 1] of a scalar.
-float table_coordinate(float s) {
-  float span = params.table_hi - params.table_lo;
-  return span > 0.0 ? clamp((s - params.table_lo) / span, 0.0, 1.0) : 0.0;
-}
-
-// Linear interpolation in the TF table at table coordinate u (as core::TransferTable::lookup).
-vec4 table_at(float u) {
-  float last = float(params.table_size - 1u);
-  float t = u * last;
-  float k = min(floor(t), last - 1.0);
-  uint i = uint(k);
-  return mix(tf[i], tf[i + 1u], t - k);
-}
-
-vec4 tf_lookup(float s) { return table_at(table_coordinate(s)); }
 
 uint shaded_payload(float s, vec3 normal) {
   uint q = uint(round(table_coordinate(s) * 65535.0));

@@ -1,0 +1,175 @@
+// Process 1 (node particles) on the device: initial draw, TF change, particles per second and
+// PSNR against the reference integrator, on bluntfin (187,395 tets) and the 384,000-tet box at
+// 512 x 512 for R = 1, 4, 16, 64; plus the splat phase against a plain multithreaded C++ splat
+// loop over the same particles (core::NodeKernel, the same shared sources).
+//   pbvr_bench_node [REPORT.json|-] [--force] [--quick]
+#include <atomic>
+#include <chrono>
+#include <iostream>
+
+#include <tbb/blocked_range2d.h>
+#include <tbb/parallel_for.h>
+
+#include "core/geometry.h"
+#include "core/io/readers.h"
+#include "core/merge.h"
+#include "core/node_particles.h"
+#include "core/reference.h"
+#include "core/splat_cpu.h"
+#include "examples/bench/bench_util.h"
+#include "vk/node_renderer.h"
+
+namespace {
+
+using namespace pbvr;
+using Clock = std::chrono::steady_clock;
+double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+// What the renderer's params would be; the baseline splats with exactly these.
+gpu::RenderParams params_for(const core::Camera& c, const core::TransferTable& table, const vk::RenderOptions& o, std::uint32_t nodes) {
+  gpu::RenderParams p{};
+  auto set3 = [](float* out, const glm::dvec3& v) {
+    out[0] = static_cast<float>(v.x);
+    out[1] = static_cast<float>(v.y);
+    out[2] = static_cast<float>(v.z);
+  };
+  set3(p.eye, c.eye);
+  set3(p.forward, c.forward());
+  set3(p.right, c.right());
+  set3(p.up, c.true_up());
+  p.tan_half_fovy = static_cast<float>(std::tan(0.5 * c.fovy_degrees * 3.14159265358979323846 / 180.0));
+  p.half_height = static_cast<float>(0.5 * c.ortho_height);
+  p.aspect = static_cast<float>(static_cast<double>(c.width) / c.height);
+  p.width = static_cast<std::uint32_t>(c.width);
+  p.height = static_cast<std::uint32_t>(c.height);
+  p.subpixel = static_cast<std::uint32_t>(o.subpixel_level);
+  p.repetitions = static_cast<std::uint32_t>(o.repetitions);
+  p.dt = static_cast<float>(o.dt);
+  p.radius_cap = static_cast<float>(o.radius_cap_pixels * o.subpixel_level);
+  p.near_depth = static_cast<float>(1e-6 * c.view_depth(c.target));
+  p.table_lo = static_cast<float>(table.lo);
+  p.table_hi = static_cast<float>(table.hi);
+  p.table_size = static_cast<std::uint32_t>(table.entries.size());
+  p.seed = o.seed;
+  p.node_count = nodes;
+  p.sample_count = p.width * p.subpixel * p.height * p.subpixel;
+  return p;
+}
+
+nlohmann::json run_scene(vk::Device& device, const std::string& name, core::Mesh mesh, const std::string& field, bool quick) {
+  std::cerr << name << ":\n";
+  {
+    const core::NodeMap map = core::find_coincident_nodes(mesh.view(), core::default_merge_tolerance(mesh.view()));
+    if (map.unique_count < mesh.node_count()) mesh = std::move(core::merge_coincident_nodes(mesh.view(), core::default_merge_tolerance(mesh.view()))->mesh);
+  }
+  const core::MeshView view = mesh.view();
+  const core::ScalarField scalar = *core::select_scalar(view, {field, core::FieldSelector::kMagnitude});
+  const core::TransferFunction tf_a = core::builtin_preset("viridis")->rescaled(scalar.min, scalar.max);
+  // The TF change: another colour map with the opacity ramp reversed.
+  core::TransferFunction tf_b = core::builtin_preset("cool to warm")->rescaled(scalar.min, scalar.max);
+  for (auto& p : tf_b.opacity) p.alpha = 1.0 - p.alpha;
+  const core::Camera camera = core::default_camera(core::bounds(view), 512, 512);
+  const double dt = core::mean_edge_length(view);
+  nlohmann::json out = {{"scene", name}, {"cells", mesh.cell_count()}, {"nodes", mesh.node_count()}, {"size", "512x512"}};
+
+  const auto ref_started = Clock::now();
+  auto scene = core::ReferenceScene::build(view, scalar);
+  core::ReferenceOptions ro;
+  ro.dt = dt;
+  const core::Image reference = *scene->render(tf_a, camera, ro);
+  out["reference_s"] = since(ref_started);
+
+  for (core::NodeVolume density : {core::NodeVolume::dual, core::NodeVolume::claim}) {
+    const std::string dname = density == core::NodeVolume::dual ? "dual" : "claim";
+    const auto setup_started = Clock::now();
+    auto particles = core::build_node_particles(view, scalar, density, false);
+    const double setup_s = since(setup_started);
+    const auto upload_started = Clock::now();
+    auto renderer = vk::NodeRenderer::create(device, *particles);
+    const double upload_s = since(upload_started);
+    const core::TransferTable table_a = core::tabulate(tf_a), table_b = core::tabulate(tf_b);
+    for (int r : {1, 4, 16, 64}) {
+      if (quick && r == 64) continue;
+      vk::RenderOptions o;
+      o.repetitions = r;
+      o.dt = dt;
+      vk::RenderStats stats;
+      const auto first_started = Clock::now();
+      (void)(*renderer)->set_transfer_function(table_a);
+      const core::Image image = *(*renderer)->render(camera, o, &stats);
+      const double initial_s = setup_s + upload_s + since(first_started);
+      const double psnr = core::compare_rgb(image, reference)->psnr;
+      // TF change: table upload and projection, alternating the two TFs.
+      bool flip = false;
+      const bench::Timing change = bench::time_runs(1, quick ? 2 : 5, [&] {
+        flip = !flip;
+        (void)(*renderer)->set_transfer_function(flip ? table_b : table_a);
+        (void)(*renderer)->render(camera, o, &stats);
+      });
+      nlohmann::json row = {{"density", dname}, {"repetitions", r}, {"psnr_db", psnr}, {"initial_draw_s", initial_s},
+                            {"tf_change", change.to_json()}, {"particles", stats.drawn},
+                            {"particles_per_s", static_cast<double>(stats.drawn) / change.median()}};
+      std::cerr << "  " << dname << " R=" << r << ": PSNR " << psnr << " dB, initial " << initial_s << " s, TF change "
+                << change.median() << " s\n";
+      out["runs"].push_back(row);
+    }
+    if (density != core::NodeVolume::dual) continue;
+    // Phases at R = 16, and the C++ baseline over the same particles.
+    vk::RenderOptions o;
+    o.repetitions = 16;
+    o.dt = dt;
+    o.profile_phases = true;
+    vk::RenderStats stats;
+    (void)(*renderer)->set_transfer_function(table_a);
+    (void)(*renderer)->render(camera, o, &stats);
+    (void)(*renderer)->render(camera, o, &stats);
+    const gpu::RenderParams params = params_for(camera, table_a, o, static_cast<std::uint32_t>(particles->nodes.size()));
+    const core::NodeKernel kernel(*particles, table_a.entries, params);
+    std::vector<std::atomic<std::uint64_t>> samples(std::size_t{params.sample_count} * 16);
+    const bench::Timing cpu = bench::time_runs(1, 3, [&] {
+      for (auto& s : samples) s.store(~std::uint64_t{0}, std::memory_order_relaxed);
+      tbb::parallel_for(tbb::blocked_range2d<std::uint32_t>(0, 16, 1, 0, static_cast<std::uint32_t>(particles->nodes.size()), 4096),
+                        [&](const auto& range) {
+                          for (std::uint32_t rep = range.rows().begin(); rep != range.rows().end(); ++rep) {
+                            for (std::uint32_t n = range.cols().begin(); n != range.cols().end(); ++n) {
+                              if (auto p = kernel.particle(n, rep)) {
+                                kernel.splat(*p, 0u, samples.data() + std::size_t{rep} * params.sample_count);
+                              }
+                            }
+                          }
+                        });
+    });
+    out["phases_r16"] = {{"clear_s", stats.clear_s}, {"splat_s", stats.splat_s}, {"accumulate_s", stats.accumulate_s},
+                         {"cpu_baseline_clear_and_splat", cpu.to_json()}};
+    std::cerr << "  phases at R=16: clear " << stats.clear_s << " s, splat " << stats.splat_s << " s, accumulate "
+              << stats.accumulate_s << " s; C++ baseline clear+splat " << cpu.median() << " s\n";
+  }
+  return out;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string out = "-";
+  bool force = false, quick = false;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--force") force = true;
+    else if (a == "--quick") quick = true;
+    else out = a;
+  }
+  auto device = vk::create_device({});
+  if (!device.ok()) {
+    std::cerr << "pbvr_bench_node: " << device.status().message << "\n";
+    return 1;
+  }
+  nlohmann::json report = {{"benchmark", "node particles (process 1)"}, {"machine", bench::machine()}, {"device", (*device)->info.name}};
+  auto bluntfin = core::io::read_mesh(std::string(PBVR_DATA_DIR) + "/vtk/bluntfin_tets.vtu");
+  if (!bluntfin.ok()) {
+    std::cerr << "pbvr_bench_node: " << bluntfin.status().message << "\n";
+    return 1;
+  }
+  report["results"].push_back(run_scene(**device, "bluntfin_tets Density", std::move(bluntfin->mesh), "Density", quick));
+  report["results"].push_back(run_scene(**device, "box 40^3 x 6 tets, blob", bench::benchmark_box(), "blob", quick));
+  return bench::write_report(report, out, force);
+}

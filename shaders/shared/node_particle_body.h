@@ -1,0 +1,73 @@
+// Process 1's particle of one node in one repetition (method.md §3; patent claims 1-3, 6, 7),
+// shared by C++ and GLSL. Its opacity and radius come from the node's scalar through the TF
+// table (so a TF change re-runs only the projection); its position is drawn from a hash of
+// (node, repetition, seed) uniformly in the node's share of one of its cells, picked with
+// probability V_E / k_E / V_i^dual, so the particles of a repetition are independent and their
+// average over repetitions converges to the integral instead of freezing on the lattice.
+// Needs in scope: `params`, node_at(i), corner_at(c), cell_at(e), connectivity_at(k) and
+// table_body.h. No include guard.
+
+PBVR_CONST uint kParticleDrawn = 0u;
+PBVR_CONST uint kNoParticle = 1u;     // the node has none (unused, NaN, degenerate cells)
+PBVR_CONST uint kAlphaZero = 2u;      // its opacity is 0
+PBVR_CONST uint kRodNotDrawn = 3u;    // a line node whose draw (probability alpha) failed
+
+struct NodeParticle {
+  pbvr_vec3 center;
+  pbvr_real radius;
+  uint status;
+};
+
+PBVR_SHARED NodeParticle node_particle(uint node, uint repetition) {
+  NodeParticle p;
+  p.center = pbvr_vec3(pbvr_real(0.0), pbvr_real(0.0), pbvr_real(0.0));
+  p.radius = pbvr_real(0.0);
+  p.status = kNoParticle;
+  NodeRecord n = node_at(node);
+  if (n.dimension == 0u) return p;
+  pbvr_real alpha = clamp_alpha(tf_lookup(n.scalar).w);
+  if (!(alpha > pbvr_real(0.0))) {
+    p.status = kAlphaZero;
+    return p;
+  }
+  uint stream = random_stream(node, repetition, params.seed);
+  // Radius by the dimension of the node's cells (method.md §5).
+  if (n.dimension == 3u) {
+    p.radius = node_radius(alpha, pbvr_real(1.0) / n.measure, params.dt);
+  } else if (n.dimension == 2u) {
+    p.radius = slab_radius(alpha, n.measure, params.dt);
+  } else {
+    // Rods: the radius drops out of the density, so it is the user's, and the TF opacity is the
+    // probability that the node's particle is drawn.
+    if (uniform_open(random_draw(stream, 5u)) >= alpha) {
+      p.status = kRodNotDrawn;
+      return p;
+    }
+    p.radius = params.line_radius;
+  }
+  // The node's share of one of its cells.
+  pbvr_real pick = uniform_open(random_draw(stream, 0u));
+  uint c = n.corner_begin;
+  uint last = n.corner_begin + n.corner_count - 1u;
+  while (c < last && corner_at(c).cdf < pick) ++c;
+  CornerRecord corner = corner_at(c);
+  CellRecord cell = cell_at(corner.cell_corner >> 3u);
+  pbvr_vec3 pc = corner_sample(int(cell.type), int(corner.cell_corner & 7u), uniform_open(random_draw(stream, 1u)),
+                               uniform_open(random_draw(stream, 2u)), uniform_open(random_draw(stream, 3u)),
+                               uniform_open(random_draw(stream, 4u)));
+  ShapeWeights w = shape_weights(int(cell.type), pc);
+  for (uint j = 0u; j < 8u; ++j) {
+    if (w.n[j] == pbvr_real(0.0)) continue;
+    NodeRecord m = node_at(connectivity_at(cell.first + j));
+    p.center += w.n[j] * pbvr_vec3(m.x, m.y, m.z);
+  }
+  if (n.dimension == 1u && params.line_radius <= pbvr_real(0.0)) {
+    // Rod radius given in pixels: the footprint at the particle's depth.
+    pbvr_vec3 eye = pbvr_vec3(params.eye[0], params.eye[1], params.eye[2]);
+    pbvr_real z = dot(p.center - eye, pbvr_vec3(params.forward[0], params.forward[1], params.forward[2]));
+    pbvr_real scale = params.orthographic != 0u ? params.half_height : max(z, params.near_depth) * params.tan_half_fovy;
+    p.radius = params.line_radius_px * pbvr_real(2.0) * scale / pbvr_real(params.height);
+  }
+  p.status = kParticleDrawn;
+  return p;
+}

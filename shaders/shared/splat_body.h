@@ -1,0 +1,92 @@
+// The footprint of one particle in the sample grid and the exact coverage test (method.md §2),
+// shared by C++ and GLSL: a sample is covered iff its ray passes within the particle's radius of
+// the centre (point-to-ray distance for perspective, distance in the image plane for
+// orthographic). Nothing is rounded up to a sample. Needs `params` (RenderParams) in scope.
+// No include guard.
+
+struct Footprint {
+  pbvr_vec3 offset;    // centre - eye
+  pbvr_real depth;     // view depth of the centre: offset . forward
+  pbvr_real offset_right;  // offset . right
+  pbvr_real offset_up;     // offset . up
+  pbvr_real cx;        // centre in sample units
+  pbvr_real cy;
+  pbvr_real radius;    // world radius after the cap
+  pbvr_real r_samples;
+  int x0;              // sample range to test (inclusive); empty when x0 > x1 or y0 > y1
+  int x1;
+  int y0;
+  int y1;
+  bool capped;
+  bool culled;         // at/behind the near plane or entirely off-screen
+};
+
+PBVR_SHARED pbvr_vec3 params_vec(pbvr_real x, pbvr_real y, pbvr_real z) { return pbvr_vec3(x, y, z); }
+
+PBVR_SHARED Footprint footprint(pbvr_vec3 center, pbvr_real radius) {
+  Footprint f;
+  pbvr_vec3 eye = params_vec(params.eye[0], params.eye[1], params.eye[2]);
+  pbvr_vec3 forward = params_vec(params.forward[0], params.forward[1], params.forward[2]);
+  pbvr_vec3 right = params_vec(params.right[0], params.right[1], params.right[2]);
+  pbvr_vec3 up = params_vec(params.up[0], params.up[1], params.up[2]);
+  f.offset = center - eye;
+  f.depth = dot(f.offset, forward);
+  f.capped = false;
+  f.culled = f.depth <= params.near_depth;
+  f.x0 = 0;
+  f.x1 = -1;
+  f.y0 = 0;
+  f.y1 = -1;
+  f.cx = pbvr_real(0.0);
+  f.cy = pbvr_real(0.0);
+  f.radius = radius;
+  f.r_samples = pbvr_real(0.0);
+  f.offset_right = pbvr_real(0.0);
+  f.offset_up = pbvr_real(0.0);
+  if (f.culled) return f;
+  pbvr_real w = pbvr_real(params.width * params.subpixel);
+  pbvr_real h = pbvr_real(params.height * params.subpixel);
+  bool ortho = params.orthographic != 0u;
+  pbvr_real scale = ortho ? params.half_height : f.depth * params.tan_half_fovy;
+  f.offset_right = dot(f.offset, right);
+  f.offset_up = dot(f.offset, up);
+  f.cx = (f.offset_right / (scale * params.aspect) + pbvr_real(1.0)) * pbvr_real(0.5) * w;
+  f.cy = (pbvr_real(1.0) - f.offset_up / scale) * pbvr_real(0.5) * h;
+  f.r_samples = radius * h / (pbvr_real(2.0) * scale);
+  if (f.r_samples > params.radius_cap) {
+    f.radius = radius * params.radius_cap / f.r_samples;
+    f.r_samples = params.radius_cap;
+    f.capped = true;
+  }
+  // The sphere's silhouette is wider than r / z off-axis: bound with z - r.
+  pbvr_real bound = ortho ? f.r_samples
+                          : f.radius * h / (pbvr_real(2.0) * params.tan_half_fovy * max(f.depth - f.radius, params.near_depth));
+  f.x0 = max(int(floor(f.cx - bound)), 0);
+  f.x1 = min(int(ceil(f.cx + bound)), int(w) - 1);
+  f.y0 = max(int(floor(f.cy - bound)), 0);
+  f.y1 = min(int(ceil(f.cy + bound)), int(h) - 1);
+  f.culled = f.x0 > f.x1 || f.y0 > f.y1;
+  return f;
+}
+
+PBVR_SHARED bool covers(Footprint f, int x, int y) {
+  if (params.orthographic != 0u) {
+    pbvr_real dx = pbvr_real(x) + pbvr_real(0.5) - f.cx;
+    pbvr_real dy = pbvr_real(y) + pbvr_real(0.5) - f.cy;
+    return dx * dx + dy * dy <= f.r_samples * f.r_samples;
+  }
+  // The sample's ray direction v = (a, b, 1) in the camera frame (right, up, forward), and the
+  // centre's offset d = (d_r, d_u, d_z). The centre lies within r of the ray iff
+  // |d x v|^2 <= r^2 |v|^2 (and in front: d . v > 0). The cross product's components are
+  // differences of quantities of the particle's own scale, so float keeps them accurate where
+  // |d|^2 - (d.v)^2 / |v|^2 would cancel catastrophically for small particles far away.
+  pbvr_real w = pbvr_real(params.width * params.subpixel);
+  pbvr_real h = pbvr_real(params.height * params.subpixel);
+  pbvr_real a = (pbvr_real(2.0) * (pbvr_real(x) + pbvr_real(0.5)) / w - pbvr_real(1.0)) * params.tan_half_fovy * params.aspect;
+  pbvr_real b = (pbvr_real(1.0) - pbvr_real(2.0) * (pbvr_real(y) + pbvr_real(0.5)) / h) * params.tan_half_fovy;
+  pbvr_real along = f.depth + a * f.offset_right + b * f.offset_up;
+  pbvr_real cx = f.offset_up - f.depth * b;
+  pbvr_real cy = f.depth * a - f.offset_right;
+  pbvr_real cz = f.offset_right * b - f.offset_up * a;
+  return along > pbvr_real(0.0) && cx * cx + cy * cy + cz * cz <= f.radius * f.radius * (pbvr_real(1.0) + a * a + b * b);
+}

@@ -9,7 +9,7 @@ using uint = std::uint32_t;
 #include "shaders/shared/records.h"
 
 static_assert(sizeof(NodeRecord) == 32);
-static_assert(sizeof(CornerRecord) == 8);
+static_assert(sizeof(CornerRecord) == 12);
 static_assert(sizeof(CellRecord) == 8);
 static_assert(sizeof(RenderParams) == 36 * 4);
 static_assert(sizeof(PassConstants) == 16);

@@ -27,6 +27,34 @@ glm::dvec3 cell_gradient(CellType type, std::span<const glm::dvec3> p, std::span
 
 }  // namespace
 
+void build_alias_table(std::span<const double> weights, std::span<gpu::CornerRecord> entries) {
+  const std::size_t m = weights.size();
+  if (m == 0) return;
+  double total = 0.0;
+  for (double w : weights) total += w;
+  // Vose's method: scaled weights, split into those below and above the mean.
+  std::vector<double> scaled(m);
+  std::vector<std::uint32_t> small, large;
+  for (std::size_t j = 0; j < m; ++j) {
+    scaled[j] = total > 0.0 ? weights[j] * static_cast<double>(m) / total : 1.0;
+    (scaled[j] < 1.0 ? small : large).push_back(static_cast<std::uint32_t>(j));
+  }
+  while (!small.empty() && !large.empty()) {
+    const std::uint32_t s = small.back(), l = large.back();
+    small.pop_back();
+    entries[s].probability = static_cast<float>(scaled[s]);
+    entries[s].alias = l;
+    scaled[l] -= 1.0 - scaled[s];
+    if (scaled[l] < 1.0) {
+      large.pop_back();
+      small.push_back(l);
+    }
+  }
+  // What remains has probability 1 (up to round-off).
+  for (std::uint32_t j : large) entries[j] = {entries[j].cell_corner, 1.0f, j};
+  for (std::uint32_t j : small) entries[j] = {entries[j].cell_corner, 1.0f, j};
+}
+
 Result<NodeParticles> build_node_particles(const MeshView& mesh, const ScalarField& scalar, NodeVolume density,
                                            bool gradients) {
   if (scalar.association != Association::node) {
@@ -90,10 +118,10 @@ Result<NodeParticles> build_node_particles(const MeshView& mesh, const ScalarFie
     offset += r.corner_count;
     if (r.dimension == 0) ++out.without_particle;
   }
-  // Corners with cumulative probabilities V_E / k_E / V_i^dual.
+  // Each node's shares of its cells with weights V_E / k_E, then its alias table.
   out.corners.resize(offset);
+  std::vector<double> weights(offset, 0.0);
   std::vector<std::uint32_t> fill(mesh.node_count, 0);
-  std::vector<double> running(mesh.node_count, 0.0);
   out.cells.resize(mesh.cell_count);
   out.connectivity.reserve(static_cast<std::size_t>(mesh.connectivity.count));
   for (std::int64_t e = 0; e < mesh.cell_count; ++e) {
@@ -106,12 +134,14 @@ Result<NodeParticles> build_node_particles(const MeshView& mesh, const ScalarFie
       const std::int64_t i = ids[k];
       const gpu::NodeRecord& r = out.nodes[i];
       if (r.dimension != static_cast<std::uint32_t>(dimension(type))) continue;
-      running[i] += std::abs(measures[e]) / n;
-      const bool last = fill[i] + 1 == r.corner_count;
-      out.corners[r.corner_begin + fill[i]] = {static_cast<std::uint32_t>(e) << 3 | static_cast<std::uint32_t>(k),
-                                               last ? 1.0f : static_cast<float>(running[i] / dual[i])};
-      ++fill[i];
+      const std::uint32_t slot = r.corner_begin + fill[i]++;
+      out.corners[slot].cell_corner = static_cast<std::uint32_t>(e) << 3 | static_cast<std::uint32_t>(k);
+      weights[slot] = std::abs(measures[e]) / n;
     }
+  }
+  for (const gpu::NodeRecord& r : out.nodes) {
+    build_alias_table(std::span(weights).subspan(r.corner_begin, r.corner_count),
+                      std::span(out.corners).subspan(r.corner_begin, r.corner_count));
   }
   if (gradients) {
     // Volume-weighted mean of the gradients of the node's cells, normalised (for shading only).

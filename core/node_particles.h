@@ -13,6 +13,7 @@
 #pragma once
 
 #include <cstdint>
+#include <span>
 #include <vector>
 
 #include <glm/vec4.hpp>
@@ -33,6 +34,9 @@ struct NodeParticles {
   std::int64_t without_particle = 0;
   std::int64_t nonfinite_scalar = 0;
 };
+
+// Walker/Vose alias table over `weights` into the entries' probability and alias fields.
+void build_alias_table(std::span<const double> weights, std::span<gpu::CornerRecord> entries);
 
 Result<NodeParticles> build_node_particles(const MeshView& mesh, const ScalarField& scalar, NodeVolume density,
                                            bool gradients);

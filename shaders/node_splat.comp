@@ -1,7 +1,8 @@
 #version 460
 // Process 1, node particles: one particle per node and repetition (shared/node_particle_body.h),
-// splatted into the pass's sample buffer for its repetition. Threads: x = node, y = repetition
-// within the pass.
+// splatted into the pass's sample buffer for its repetition. One thread per node loops over the
+// pass's repetitions: on CPU implementations (lavapipe) the cost of a workgroup dwarfs that of a
+// small particle, so fewer, longer threads win; on GPUs the node count alone fills the device.
 #extension GL_GOOGLE_include_directive : require
 #extension GL_EXT_shader_explicit_arithmetic_types_int64 : require
 #extension GL_EXT_shader_atomic_int64 : require
@@ -37,11 +38,15 @@ void main() {
   uint local = gl_GlobalInvocationID.x;
   if (local >= pass.item_count) return;
   uint node = pass.item_offset + local;
-  uint k = gl_GlobalInvocationID.y;
-  NodeParticle p = node_particle(node, pass.repetition_base + k);
-  if (p.status == kAlphaZero) atomicAdd(counters.skipped_alpha, 1u);
-  if (p.status != kParticleDrawn) return;
   float s = nodes[node].scalar;
   uint payload = params.shading != 0u ? shaded_payload(s, gradients[node].xyz) : floatBitsToUint(s);
-  splat(p.center, p.radius, payload, k);
+  for (uint k = 0u; k < pass.reps_in_pass; ++k) {
+    NodeParticle p = node_particle(node, pass.repetition_base + k);
+    if (p.status == kAlphaZero) {
+      // The opacity is the same in every repetition: count once per repetition and stop.
+      atomicAdd(counters.skipped_alpha, pass.reps_in_pass);
+      return;
+    }
+    if (p.status == kParticleDrawn) splat(p.center, p.radius, payload, k);
+  }
 }

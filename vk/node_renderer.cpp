@@ -178,7 +178,7 @@ core::Result<core::Image> NodeRenderer::render(const core::Camera& camera, const
       for (std::uint64_t first_node = 0; first_node < node_count_; first_node += per_dispatch) {
         pass.item_offset = static_cast<std::uint32_t>(first_node);
         pass.item_count = static_cast<std::uint32_t>(std::min(per_dispatch, node_count_ - first_node));
-        splat_.dispatch(device_, cmd, splat_buffers, &pass, sizeof pass, groups_for(pass.item_count, PBVR_WORKGROUP_SIZE), k);
+        splat_.dispatch(device_, cmd, splat_buffers, &pass, sizeof pass, groups_for(pass.item_count, PBVR_WORKGROUP_SIZE));
       }
       compute_barrier(cmd);
     });

@@ -18,6 +18,27 @@ struct NodeParticle {
   uint status;
 };
 
+PBVR_SHARED pbvr_vec3 node_position(uint i) {
+  NodeRecord m = node_at(i);
+  return pbvr_vec3(m.x, m.y, m.z);
+}
+
+// The world point of parametric pc in a cell: sum of N_k(pc) x_k with constant indices (the
+// weights of a cell's missing nodes are 0; their reads are clamped to its last node).
+PBVR_SHARED pbvr_vec3 cell_point(CellRecord cell, pbvr_vec3 pc) {
+  ShapeWeights w = shape_weights(int(cell.type), pc);
+  uint last = cell.first + uint(nodes_per_type(int(cell.type))) - 1u;
+  pbvr_vec3 x = w.n[0] * node_position(connectivity_at(cell.first));
+  x += w.n[1] * node_position(connectivity_at(min(cell.first + 1u, last)));
+  x += w.n[2] * node_position(connectivity_at(min(cell.first + 2u, last)));
+  x += w.n[3] * node_position(connectivity_at(min(cell.first + 3u, last)));
+  x += w.n[4] * node_position(connectivity_at(min(cell.first + 4u, last)));
+  x += w.n[5] * node_position(connectivity_at(min(cell.first + 5u, last)));
+  x += w.n[6] * node_position(connectivity_at(min(cell.first + 6u, last)));
+  x += w.n[7] * node_position(connectivity_at(min(cell.first + 7u, last)));
+  return x;
+}
+
 PBVR_SHARED NodeParticle node_particle(uint node, uint repetition) {
   NodeParticle p;
   p.center = pbvr_vec3(pbvr_real(0.0), pbvr_real(0.0), pbvr_real(0.0));
@@ -45,22 +66,17 @@ PBVR_SHARED NodeParticle node_particle(uint node, uint repetition) {
     }
     p.radius = params.line_radius;
   }
-  // The node's share of one of its cells.
-  pbvr_real pick = uniform_open(random_draw(stream, 0u));
-  uint c = n.corner_begin;
-  uint last = n.corner_begin + n.corner_count - 1u;
-  while (c < last && corner_at(c).cdf < pick) ++c;
-  CornerRecord corner = corner_at(c);
+  // The node's share of one of its cells: a uniform entry of its alias table, kept with the
+  // entry's probability (the fraction of the same draw), else its alias.
+  pbvr_real pick = uniform_open(random_draw(stream, 0u)) * pbvr_real(n.corner_count);
+  uint j = min(uint(pick), n.corner_count - 1u);
+  CornerRecord corner = corner_at(n.corner_begin + j);
+  if (pick - pbvr_real(j) >= corner.probability) corner = corner_at(n.corner_begin + corner.alias);
   CellRecord cell = cell_at(corner.cell_corner >> 3u);
   pbvr_vec3 pc = corner_sample(int(cell.type), int(corner.cell_corner & 7u), uniform_open(random_draw(stream, 1u)),
                                uniform_open(random_draw(stream, 2u)), uniform_open(random_draw(stream, 3u)),
                                uniform_open(random_draw(stream, 4u)));
-  ShapeWeights w = shape_weights(int(cell.type), pc);
-  for (uint j = 0u; j < 8u; ++j) {
-    if (w.n[j] == pbvr_real(0.0)) continue;
-    NodeRecord m = node_at(connectivity_at(cell.first + j));
-    p.center += w.n[j] * pbvr_vec3(m.x, m.y, m.z);
-  }
+  p.center = cell_point(cell, pc);
   if (n.dimension == 1u && params.line_radius <= pbvr_real(0.0)) {
     // Rod radius given in pixels: the footprint at the particle's depth.
     pbvr_vec3 eye = pbvr_vec3(params.eye[0], params.eye[1], params.eye[2]);

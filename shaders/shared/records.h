@@ -16,11 +16,13 @@ struct NodeRecord {
   uint corner_count;
 };
 
-// One share of a cell owned by a node: which cell and corner, and the cumulative probability of
-// picking it (weights V_E / k_E, normalised per node; the last is 1).
+// One share of a cell owned by a node: which cell and corner, as an entry of the node's alias
+// table (Walker 1977, Vose 1991) over the weights V_E / k_E: entry j is picked with probability
+// `probability`, else entry `alias`, after a uniform choice of j.
 struct CornerRecord {
-  uint cell_corner;  // cell << 3 | local corner
-  float cdf;
+  uint cell_corner;   // cell << 3 | local corner
+  float probability;
+  uint alias;         // index within the node's entries
 };
 
 struct CellRecord {

@@ -10,6 +10,15 @@ PBVR_CONST int kHexahedron = 12;
 PBVR_CONST int kWedge = 13;
 PBVR_CONST int kPyramid = 14;
 
+PBVR_SHARED int nodes_per_type(int type) {
+  if (type == kLine) return 2;
+  if (type == kTriangle) return 3;
+  if (type == kQuad || type == kTetra) return 4;
+  if (type == kPyramid) return 5;
+  if (type == kWedge) return 6;
+  return 8;
+}
+
 struct ShapeWeights {
   pbvr_real n[8];
 };
@@ -79,25 +88,55 @@ PBVR_SHARED pbvr_vec3 corner_sample(int type, int corner, pbvr_real u0, pbvr_rea
   const pbvr_real one = pbvr_real(1.0);
   if (type == kLine) return pbvr_vec3(mid * (u0 + pbvr_real(corner)), pbvr_real(0.0), pbvr_real(0.0));
   if (type == kTetra || type == kTriangle || type == kWedge) {
-    // Uniform barycentric coordinates from exponential spacings, the largest moved to the corner.
-    const int n = type == kTetra ? 4 : 3;
-    const int target = type == kWedge ? corner % 3 : corner;
-    pbvr_real l[4];
-    l[0] = -log(u0);
-    l[1] = -log(u1);
-    l[2] = -log(u2);
-    l[3] = type == kTetra ? -log(u3) : pbvr_real(0.0);
-    pbvr_real sum = l[0] + l[1] + l[2] + l[3];
-    int largest = 0;
-    for (int k = 1; k < n; ++k) {
-      if (l[k] > l[largest]) largest = k;
+    // Uniform barycentric coordinates as the spacings of sorted uniforms (Devroye 1986, V.2),
+    // the largest moved to the corner.
+    pbvr_real a = u0;
+    pbvr_real b = u1;
+    pbvr_real c = type == kTetra ? u2 : one;
+    if (a > b) {
+      pbvr_real t = a;
+      a = b;
+      b = t;
     }
-    const pbvr_real moved = l[largest];
-    l[largest] = l[target];
-    l[target] = moved;
-    if (type == kTetra) return pbvr_vec3(l[1] / sum, l[2] / sum, l[3] / sum);
+    if (b > c) {
+      pbvr_real t = b;
+      b = c;
+      c = t;
+    }
+    if (a > b) {
+      pbvr_real t = a;
+      a = b;
+      b = t;
+    }
+    // Plain variables and selects, not an indexed array: dynamically indexed local arrays
+    // are spilled to memory by CPU Vulkan implementations.
+    pbvr_real l0 = a;
+    pbvr_real l1 = b - a;
+    pbvr_real l2 = c - b;
+    pbvr_real l3 = one - c;
+    const int target = type == kWedge ? corner % 3 : corner;
+    int largest = 0;
+    pbvr_real m = l0;
+    if (l1 > m) {
+      m = l1;
+      largest = 1;
+    }
+    if (l2 > m) {
+      m = l2;
+      largest = 2;
+    }
+    if (type == kTetra && l3 > m) {
+      m = l3;
+      largest = 3;
+    }
+    const pbvr_real moved = target == 0 ? l0 : (target == 1 ? l1 : (target == 2 ? l2 : l3));
+    l0 = target == 0 ? m : (largest == 0 ? moved : l0);
+    l1 = target == 1 ? m : (largest == 1 ? moved : l1);
+    l2 = target == 2 ? m : (largest == 2 ? moved : l2);
+    l3 = target == 3 ? m : (largest == 3 ? moved : l3);
+    if (type == kTetra) return pbvr_vec3(l1, l2, l3);
     const pbvr_real t = type == kWedge ? (corner >= 3 ? mid + mid * u3 : mid * u3) : pbvr_real(0.0);
-    return pbvr_vec3(l[1] / sum, l[2] / sum, t);
+    return pbvr_vec3(l1, l2, t);
   }
   // Corners 0..3 of quads, hexahedra and pyramid bases: (0,0), (1,0), (1,1), (0,1); 4..7 above.
   const int c = corner % 4;

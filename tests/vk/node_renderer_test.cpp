@@ -1,0 +1,312 @@
+// Process 1 on the device against the reference integrator, against its CPU twin, and its
+// invariants: determinism, the TF change, counts, background, caps.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cmath>
+
+#include <glm/geometric.hpp>
+
+#include "core/generate.h"
+#include "core/geometry.h"
+#include "core/reference.h"
+#include "core/splat_cpu.h"
+#include "tests/vk/vk_test_util.h"
+#include "vk/node_renderer.h"
+
+namespace pbvr {
+namespace {
+
+using test::VulkanTest;
+
+// A smooth blob on [-1, 1]^3 split into tetrahedra.
+struct Scene {
+  core::Mesh mesh;
+  core::ScalarField scalar;
+  core::TransferFunction tf;
+  core::Camera camera;
+  double dt = 0;
+
+  explicit Scene(int n, int pixels) {
+    mesh = core::box_mesh({n, n, n}, {-1, -1, -1}, {1, 1, 1}, core::BoxCells::tetrahedra);
+    const core::MeshView v = mesh.view();
+    for (std::int64_t i = 0; i < mesh.node_count(); ++i) {
+      const glm::dvec3 p = v.point(i) - glm::dvec3(0.2, 0.1, 0.0);
+      scalar.values.push_back(std::exp(-glm::dot(p, p) / 0.3));
+    }
+    scalar.min = 0;
+    scalar.max = 1;
+    tf = *core::builtin_preset("viridis");
+    for (auto& o : tf.opacity) o.alpha *= 0.6;
+    camera = core::default_camera(core::bounds(v), pixels, pixels);
+    dt = core::mean_edge_length(v);
+  }
+
+  core::Image reference() const {
+    auto scene = core::ReferenceScene::build(mesh.view(), scalar);
+    core::ReferenceOptions o;
+    o.dt = dt;
+    return *scene->render(tf, camera, o);
+  }
+};
+
+class NodeRenderer : public VulkanTest {
+ protected:
+  std::unique_ptr<vk::NodeRenderer> renderer(const Scene& s, core::NodeVolume density = core::NodeVolume::dual) {
+    auto particles = core::build_node_particles(s.mesh.view(), s.scalar, density, false);
+    EXPECT_TRUE(particles.ok()) << particles.status().message;
+    auto r = vk::NodeRenderer::create(device(), *particles);
+    EXPECT_TRUE(r.ok()) << r.status().message;
+    EXPECT_TRUE((*r)->set_transfer_function(core::tabulate(s.tf)).ok());
+    return std::move(r).value();
+  }
+  static vk::RenderOptions options(const Scene& s, int repetitions) {
+    vk::RenderOptions o;
+    o.repetitions = repetitions;
+    o.dt = s.dt;
+    return o;
+  }
+  static double rmse(const core::Image& a, const core::Image& b) { return core::compare_rgb(a, b)->rmse; }
+};
+
+// The node image converges towards the integral as R grows, until its bias floor (the node
+// scalar carried to a jittered position, and the per-share Poisson approximation, method.md
+// §3). Measured on this scene (12^3 x 6 tets, 96^2, lavapipe): PSNR 27.3, 33.4, 38.6 and 42.2 dB
+// at R = 1, 4, 16, 64 (6 dB per 4x R while noise dominates); the thresholds leave ~1.5 dB.
+TEST_F(NodeRenderer, ConvergesTowardsTheReference) {
+  const Scene s(12, 96);
+  const core::Image reference = s.reference();
+  auto r = renderer(s);
+  double previous = 1e9;
+  std::vector<double> errors;
+  for (int reps : {1, 4, 16, 64}) {
+    const double e = rmse(*r->render(s.camera, options(s, reps)), reference);
+    errors.push_back(e);
+    EXPECT_LT(e, previous) << "R = " << reps;
+    previous = e;
+  }
+  EXPECT_GT(20 * std::log10(1 / errors.front()), 25.8);
+  EXPECT_GT(20 * std::log10(1 / errors.back()), 40.5);
+  // Noise falls as 1/sqrt(R) while it dominates: R 1 -> 16 should give at least 2.5x of the ideal 4x.
+  EXPECT_GT(errors[0] / errors[2], 2.5);
+}
+
+// Claim 6 exactly (rho = 1 / sum of the volumes of the node's cells) counts each cell once per
+// node: the particles are ~k times denser than rho says, so the image is too opaque and stays
+// biased; the dual density does not.
+TEST_F(NodeRenderer, ClaimDensityIsBiasedDualIsNot) {
+  const Scene s(12, 96);
+  const core::Image reference = s.reference();
+  auto claim = renderer(s, core::NodeVolume::claim);
+  auto dual = renderer(s, core::NodeVolume::dual);
+  const double e_claim = rmse(*claim->render(s.camera, options(s, 64)), reference);
+  const double e_dual = rmse(*dual->render(s.camera, options(s, 64)), reference);
+  EXPECT_GT(e_claim, 2 * e_dual);
+  // Too opaque: the claim image is brighter on average (emission over black).
+  const core::Image c = *claim->render(s.camera, options(s, 16)), d = *dual->render(s.camera, options(s, 16));
+  double sum_c = 0, sum_d = 0;
+  for (std::size_t i = 3; i < c.rgba.size(); i += 4) {
+    sum_c += c.rgba[i];
+    sum_d += d.rgba[i];
+  }
+  EXPECT_GT(sum_c, 1.2 * sum_d);
+}
+
+TEST_F(NodeRenderer, DeterministicAndTheTfChangeMatchesAFreshRender) {
+  const Scene s(8, 64);
+  core::TransferFunction other = *core::builtin_preset("cool to warm");
+  auto r = renderer(s);
+  const core::Image a1 = *r->render(s.camera, options(s, 8));
+  const core::Image a2 = *r->render(s.camera, options(s, 8));
+  EXPECT_EQ(a1.rgba, a2.rgba);
+  EXPECT_EQ(a1.depth, a2.depth);
+  ASSERT_TRUE(r->set_transfer_function(core::tabulate(other)).ok());
+  EXPECT_EQ(r->last_upload_bytes(), core::TransferTable::kDefaultSize * sizeof(glm::vec4));  // the table, nothing else
+  const core::Image changed = *r->render(s.camera, options(s, 8));
+  Scene fresh_scene(8, 64);
+  fresh_scene.tf = other;
+  auto fresh = renderer(fresh_scene);
+  const core::Image expected = *fresh->render(s.camera, options(s, 8));
+  EXPECT_EQ(changed.rgba, expected.rgba);
+  EXPECT_EQ(changed.depth, expected.depth);
+  // Another seed is another ensemble.
+  vk::RenderOptions seeded = options(s, 8);
+  seeded.seed = 7;
+  EXPECT_NE(r->render(s.camera, seeded)->rgba, changed.rgba);
+}
+
+// The device and the C++ compile of the same shared sources agree: same particles, same
+// samples; only samples whose coverage test sits within float round-off of the boundary may
+// differ (transcendentals differ by ulps between the two).
+TEST_F(NodeRenderer, AgreesWithItsCpuTwin) {
+  const Scene s(8, 64);
+  auto particles = core::build_node_particles(s.mesh.view(), s.scalar, core::NodeVolume::dual, false);
+  auto r = vk::NodeRenderer::create(device(), *particles);
+  const core::TransferTable table = core::tabulate(s.tf);
+  ASSERT_TRUE((*r)->set_transfer_function(table).ok());
+  const int reps = 4;
+  const core::Image gpu = *(*r)->render(s.camera, options(s, reps));
+  // CPU: the same params the renderer builds (core::NodeKernel reads RenderParams).
+  gpu::RenderParams p{};
+  const core::Camera& c = s.camera;
+  const glm::dvec3 f = c.forward(), rt = c.right(), up = c.true_up();
+  for (int k = 0; k < 3; ++k) {
+    p.eye[k] = static_cast<float>(c.eye[k]);
+    p.forward[k] = static_cast<float>(f[k]);
+    p.right[k] = static_cast<float>(rt[k]);
+    p.up[k] = static_cast<float>(up[k]);
+  }
+  p.tan_half_fovy = static_cast<float>(std::tan(0.5 * c.fovy_degrees * M_PI / 180));
+  p.aspect = 1.0f;
+  p.width = p.height = 64;
+  p.subpixel = 1;
+  p.dt = static_cast<float>(s.dt);
+  p.radius_cap = 64;
+  p.near_depth = static_cast<float>(1e-6 * c.view_depth(c.target));
+  p.table_lo = static_cast<float>(table.lo);
+  p.table_hi = static_cast<float>(table.hi);
+  p.table_size = static_cast<std::uint32_t>(table.entries.size());
+  p.sample_count = 64 * 64;
+  const core::NodeKernel kernel(*particles, table.entries, p);
+  std::vector<double> alpha(64 * 64, 0.0);
+  std::vector<std::atomic<std::uint64_t>> samples(64 * 64);
+  for (int rep = 0; rep < reps; ++rep) {
+    for (auto& v : samples) v.store(~std::uint64_t{0});
+    for (std::uint32_t n = 0; n < particles->nodes.size(); ++n) {
+      if (auto q = kernel.particle(n, static_cast<std::uint32_t>(rep))) kernel.splat(*q, n, samples.data());
+    }
+    for (std::size_t i = 0; i < samples.size(); ++i) alpha[i] += samples[i].load() != ~std::uint64_t{0} ? 1.0 / reps : 0.0;
+  }
+  int differing = 0;
+  for (std::size_t i = 0; i < alpha.size(); ++i) {
+    if (std::abs(alpha[i] - gpu.rgba[4 * i + 3]) > 1e-6) ++differing;
+  }
+  EXPECT_LE(differing, 4) << "of " << alpha.size() << " pixels";
+}
+
+TEST_F(NodeRenderer, CountsBackgroundAndZeroOpacity) {
+  Scene s(6, 48);
+  for (auto& o : s.tf.opacity) o.alpha = 0.5;
+  auto r = renderer(s);
+  vk::RenderOptions o = options(s, 3);
+  o.background = {0.25, 0.5, 0.75};
+  vk::RenderStats stats;
+  const core::Image img = *r->render(s.camera, o, &stats);
+  EXPECT_EQ(stats.drawn, 3 * s.mesh.node_count());
+  EXPECT_EQ(stats.skipped_alpha, 0u);
+  // The corner pixel sees no particle: pure background, coverage 0, depth +inf.
+  const glm::vec4 corner = img.pixel(0, 0);
+  EXPECT_FLOAT_EQ(corner.r, 0.25f);
+  EXPECT_FLOAT_EQ(corner.b, 0.75f);
+  EXPECT_EQ(corner.a, 0.0f);
+  EXPECT_TRUE(std::isinf(img.depth[0]));
+  // alpha = 0 everywhere: nothing drawn, a clean background image, no NaN.
+  for (auto& p : s.tf.opacity) p.alpha = 0.0;
+  ASSERT_TRUE(r->set_transfer_function(core::tabulate(s.tf)).ok());
+  const core::Image empty = *r->render(s.camera, o, &stats);
+  EXPECT_EQ(stats.drawn, 0u);
+  EXPECT_EQ(stats.skipped_alpha, 3 * s.mesh.node_count());
+  for (std::size_t i = 0; i < empty.rgba.size(); i += 4) {
+    ASSERT_FLOAT_EQ(empty.rgba[i + 1], 0.5f);
+    ASSERT_EQ(empty.rgba[i + 3], 0.0f);
+  }
+}
+
+TEST_F(NodeRenderer, RadiusCapIsReported) {
+  Scene s(4, 64);
+  for (auto& o : s.tf.opacity) o.alpha = 0.99;
+  auto r = renderer(s);
+  vk::RenderOptions o = options(s, 2);
+  o.radius_cap_pixels = 0.5;
+  vk::RenderStats stats;
+  ASSERT_TRUE(r->render(s.camera, o, &stats).ok());
+  EXPECT_EQ(stats.capped, stats.drawn);
+  o.radius_cap_pixels = 1000;
+  ASSERT_TRUE(r->render(s.camera, o, &stats).ok());
+  EXPECT_EQ(stats.capped, 0u);
+}
+
+// A homogeneous slab seen orthographically: coverage 1 - exp(-sigma L) up to the particle noise.
+TEST_F(NodeRenderer, OrthographicSlab) {
+  core::Mesh m = core::box_mesh({12, 12, 6}, {0, 0, 0}, {1, 1, 0.5}, core::BoxCells::tetrahedra);
+  core::ScalarField s;
+  s.values.assign(m.node_count(), 0.5);
+  core::TransferFunction tf;
+  tf.colors = {{0, {1, 1, 1}}, {1, {1, 1, 1}}};
+  tf.opacity = {{0, 0.2, 0.5, 0}, {1, 0.2, 0.5, 0}};
+  auto particles = core::build_node_particles(m.view(), s, core::NodeVolume::dual, false);
+  auto r = vk::NodeRenderer::create(device(), *particles);
+  ASSERT_TRUE((*r)->set_transfer_function(core::tabulate(tf)).ok());
+  core::Camera c;
+  c.projection = core::Projection::orthographic;
+  c.eye = {0.5, 0.5, 2};
+  c.target = {0.5, 0.5, 0};
+  c.ortho_height = 0.6;
+  c.width = c.height = 32;
+  vk::RenderOptions o;
+  o.dt = 0.1;
+  o.repetitions = 64;
+  const core::Image img = *(*r)->render(c, o);
+  const double expected = 1 - std::exp(std::log(0.8) / 0.1 * 0.5);
+  double mean = 0;
+  for (std::size_t i = 3; i < img.rgba.size(); i += 4) mean += img.rgba[i] / (32 * 32);
+  // 1024 pixels x 64 repetitions of Bernoulli coverage: the mean is within ~0.005 of its
+  // expectation; the Poisson approximation per share adds a bias of a few per cent here.
+  EXPECT_NEAR(mean, expected, 0.05);
+}
+
+TEST_F(NodeRenderer, SurfaceAndLineCells) {
+  core::Mesh m;
+  m.points = core::DataArray::from(std::vector<double>{0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0, 2, 0, 0, 2, 1, 0}, 3);
+  m.add_cell(core::CellType::quad, std::vector<std::int64_t>{0, 1, 2, 3});
+  m.add_cell(core::CellType::line, std::vector<std::int64_t>{4, 5});
+  core::ScalarField s;
+  s.values.assign(6, 1.0);
+  core::TransferFunction tf;
+  tf.colors = {{0, {1, 1, 1}}, {1, {1, 1, 1}}};
+  tf.opacity = {{0, 0.5, 0.5, 0}, {1, 0.5, 0.5, 0}};
+  auto particles = core::build_node_particles(m.view(), s, core::NodeVolume::dual, false);
+  ASSERT_TRUE(particles.ok());
+  EXPECT_EQ(particles->nodes[0].dimension, 2u);
+  EXPECT_EQ(particles->nodes[4].dimension, 1u);
+  EXPECT_NEAR(particles->nodes[0].measure, 0.25, 1e-6);  // a quarter of the unit quad
+  auto r = vk::NodeRenderer::create(device(), *particles);
+  ASSERT_TRUE((*r)->set_transfer_function(core::tabulate(tf)).ok());
+  core::Camera c;
+  c.projection = core::Projection::orthographic;
+  c.eye = {1, 0.5, 3};
+  c.target = {1, 0.5, 0};
+  c.ortho_height = 1.2;
+  c.width = 80;
+  c.height = 40;
+  vk::RenderOptions o;
+  o.dt = 1.0;
+  o.repetitions = 16;
+  o.line_radius_pixels = 2;
+  vk::RenderStats stats;
+  const core::Image img = *(*r)->render(c, o, &stats);
+  EXPECT_GT(stats.drawn, 0u);
+  // Something of the quad (left half) and of the rod (x = 2, the right edge) shows.
+  double quad = 0, rod = 0;
+  for (int j = 0; j < 40; ++j) {
+    for (int i = 0; i < 80; ++i) (i < 40 ? quad : rod) += img.pixel(i, j).a;
+  }
+  EXPECT_GT(quad, 1.0);
+  EXPECT_GT(rod, 0.5);
+}
+
+TEST_F(NodeRenderer, BadOptionsAreErrors) {
+  const Scene s(2, 16);
+  auto r = renderer(s);
+  vk::RenderOptions o = options(s, 1);
+  o.dt = 0;
+  EXPECT_FALSE(r->render(s.camera, o).ok());
+  o = options(s, 0);
+  EXPECT_FALSE(r->render(s.camera, o).ok());
+  o = options(s, 1);
+  o.shading = true;  // no gradients uploaded
+  EXPECT_NE(r->render(s.camera, o).status().message.find("gradients"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace pbvr

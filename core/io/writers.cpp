@@ -1,11 +1,14 @@
 #include "core/io/writers.h"
 
 #include <cerrno>
+#include <cmath>
 #include <cstring>
 #include <fstream>
 #include <random>
+#include <sstream>
 
 #include "core/io/codec.h"
+#include "core/validate.h"
 
 namespace pbvr::core::io {
 
@@ -37,7 +40,10 @@ std::vector<std::byte> gather(std::span<const ArrayView> components, ScalarType 
       std::byte* dst = out.data() + (t * components.size() + c) * size;
       if (a.type == type) {
         std::memcpy(dst, a.data + t * a.byte_stride(), size);
-      } else {  // only coordinates are widened: float64
+      } else if (type == ScalarType::float32) {  // only coordinates are converted, to float32 or float64
+        const auto v = static_cast<float>(a.as_double(t));
+        std::memcpy(dst, &v, 4);
+      } else {
         const double v = a.as_double(t);
         std::memcpy(dst, &v, 8);
       }
@@ -99,18 +105,21 @@ std::vector<std::byte> bytes_of(const std::vector<T>& v) {
 Status write_file_atomically(const std::filesystem::path& path, std::string_view bytes, bool overwrite) {
   std::error_code ec;
   if (!overwrite && std::filesystem::exists(path, ec)) {
-    return error(Code::io_error, DataLoc{.file = path.string()}, "exists; not overwriting it (pass --force to replace it)");
+    return error(Code::io_error, DataLoc{.file = path.string()}, "exists; not replacing it without overwrite");
   }
   std::random_device seed;
   const std::filesystem::path tmp = path.string() + cat(".tmp", std::hex, seed());
   {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) return error(Code::io_error, DataLoc{.file = tmp.string()}, cat("cannot create: ", std::strerror(errno)));
+    if (!out) {
+      return error(Code::io_error, DataLoc{.file = path.string()},
+                   cat("cannot create temporary file ", tmp.filename().string(), " beside it: ", std::strerror(errno)));
+    }
     out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
     out.close();
     if (!out) {
       std::filesystem::remove(tmp, ec);
-      return error(Code::io_error, DataLoc{.file = tmp.string()}, "write failed (disk full?)");
+      return error(Code::io_error, DataLoc{.file = path.string()}, cat("writing temporary file ", tmp.filename().string(), " failed (disk full?)"));
     }
   }
   std::filesystem::rename(tmp, path, ec);
@@ -122,30 +131,17 @@ Status write_file_atomically(const std::filesystem::path& path, std::string_view
 }
 
 Status write_vtu(const MeshView& mesh, const std::filesystem::path& path, const WriteOptions& options) {
+  // A borrowed view's indices are input: check them before reading through them.
+  PBVR_TRY(check_structure(mesh, path.string()));
   try {
     AppendedWriter appended(options.compress);
     const bool single = mesh.coords[0].type == ScalarType::float32 && mesh.coords[1].type == ScalarType::float32 &&
                         (mesh.coords[2].empty() || mesh.coords[2].type == ScalarType::float32);
     const ScalarType point_type = single ? ScalarType::float32 : ScalarType::float64;
-    std::vector<std::byte> points;
-    if (mesh.coords[2].empty()) {
-      // Planar input: write z = 0.
-      std::vector<double> zeros(mesh.node_count, 0.0);
-      const ArrayView z{reinterpret_cast<const std::byte*>(zeros.data()), ScalarType::float64, mesh.node_count, 8};
-      const ArrayView comps[3] = {mesh.coords[0], mesh.coords[1], z};
-      points = gather(comps, ScalarType::float64);
-      if (single) {
-        std::vector<float> narrow(points.size() / 8);
-        for (std::size_t i = 0; i < narrow.size(); ++i) {
-          double v;
-          std::memcpy(&v, points.data() + 8 * i, 8);
-          narrow[i] = static_cast<float>(v);
-        }
-        points = bytes_of(narrow);
-      }
-    } else {
-      points = gather(mesh.coords, point_type);
-    }
+    // Planar input (empty z) is written with z = 0.
+    const std::vector<double> zeros(mesh.coords[2].empty() ? mesh.node_count : 0, 0.0);
+    const ArrayView coords[3] = {mesh.coords[0], mesh.coords[1], mesh.coords[2].empty() ? view_of(zeros) : mesh.coords[2]};
+    const std::vector<std::byte> points = gather(coords, point_type);
 
     std::vector<std::int64_t> connectivity, offsets;
     std::vector<std::uint8_t> types;
@@ -165,13 +161,12 @@ Status write_vtu(const MeshView& mesh, const std::filesystem::path& path, const 
     for (Association assoc : {Association::node, Association::cell}) {
       xml += assoc == Association::node ? "<PointData>\n" : "<CellData>\n";
       for (const FieldView& f : mesh.fields) {
-        if (f.association != assoc || f.components.empty()) continue;
+        if (f.association != assoc) continue;
         const ScalarType type = f.components.front().type;
-        std::vector<ArrayView> comps = f.components;
-        for (auto& c : comps) {
+        for (const ArrayView& c : f.components) {
           if (c.type != type) return error(Code::invalid_argument, DataLoc{.file = path.string(), .field = f.name}, "components of different types");
         }
-        xml += appended.array(f.name, type, f.component_count(), gather(comps, type));
+        xml += appended.array(f.name, type, f.component_count(), gather(f.components, type));
       }
       if (assoc == Association::cell && !mesh.ghost_cells.empty()) {
         std::vector<std::uint8_t> ghosts(mesh.cell_count);
@@ -198,6 +193,10 @@ Status write_vtu(const MeshView& mesh, const std::filesystem::path& path, const 
 Status write_pvd(const std::filesystem::path& path, std::span<const PvdEntry> entries, const WriteOptions& options) {
   std::string xml = "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"1.0\" byte_order=\"LittleEndian\">\n<Collection>\n";
   for (const PvdEntry& e : entries) {
+    // VTK (and read_series) parse the timestep as a number; "nan" or "inf" would not read back.
+    if (!std::isfinite(e.time)) {
+      return error(Code::invalid_argument, DataLoc{.file = path.string()}, cat("time ", e.time, " of ", e.file.string(), " is not finite"));
+    }
     std::ostringstream time;
     time.precision(17);
     time << e.time;

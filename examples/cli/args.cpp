@@ -17,11 +17,18 @@ core::Result<Args> parse_args(std::span<char* const> argv, std::span<const Optio
   Args args;
   for (std::size_t i = 0; i < argv.size(); ++i) {
     const std::string_view token = argv[i];
-    if (token.size() < 3 || token.substr(0, 2) != "--") {
+    std::string_view name;
+    if (token.size() == 2 && token[0] == '-' && token[1] != '-') {
+      for (const auto& s : specs) {
+        if (s.short_name == token[1]) name = s.name;
+      }
+      if (name.empty()) return core::error(core::Code::invalid_argument, core::cat("unknown option ", token, " for 'pbvr ", command, "'"));
+    } else if (token.size() >= 3 && token.substr(0, 2) == "--") {
+      name = token.substr(2);
+    } else {
       args.positional.emplace_back(token);
       continue;
     }
-    std::string_view name = token.substr(2);
     std::optional<std::string> inline_value;
     if (const auto eq = name.find('='); eq != std::string_view::npos) {
       inline_value = std::string(name.substr(eq + 1));

@@ -16,6 +16,7 @@ namespace pbvr::cli {
 struct OptionSpec {
   std::string_view name;  // without the leading "--"
   bool takes_value;
+  char short_name = 0;    // "-o" for "--output", when not 0
 };
 
 struct Args {

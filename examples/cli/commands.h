@@ -9,6 +9,10 @@ namespace pbvr::cli {
 
 int run_info(std::span<char* const> args);
 int run_convert(std::span<char* const> args);
+int run_reference(std::span<char* const> args);
+int run_render(std::span<char* const> args);
+int run_compare(std::span<char* const> args);
+int run_devices(std::span<char* const> args);
 
 // Prints "pbvr: <message>" to stderr and returns the exit status for it.
 int report_failure(const std::string& message);

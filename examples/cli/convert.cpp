@@ -1,4 +1,6 @@
-// pbvr convert IN OUT.vtu [--force] [--compress] [--merge-nodes[=TOL]]
+// pbvr convert IN OUT.vtu [--force] [--compress] [--merge-nodes] [--merge-tolerance D] [--vdb-grid NAME]
+#include <charconv>
+#include <cmath>
 #include <iostream>
 
 #include "core/io/readers.h"
@@ -15,10 +17,15 @@ int run_convert(std::span<char* const> argv) {
   auto args = parse_args(argv, kSpecs, "convert");
   if (!args.ok()) return report_failure(args.status().message);
   if (args->positional.size() != 2) {
-    return report_failure("usage: pbvr convert IN OUT.vtu [--force] [--compress] [--merge-nodes] [--merge-tolerance D]");
+    return report_failure("usage: pbvr convert IN OUT.vtu [--force] [--compress] [--merge-nodes] [--merge-tolerance D] [--vdb-grid NAME]");
   }
   const std::filesystem::path in = args->positional[0], out = args->positional[1];
   if (out.extension() != ".vtu") return report_failure(core::cat(out.string(), ": the output must be a .vtu file"));
+  // Refused before the (possibly long) read; write_vtu checks again when it renames into place.
+  std::error_code ec;
+  if (!args->has("force") && std::filesystem::exists(out, ec)) {
+    return report_failure(core::cat(out.string(), ": exists; pass --force to replace it"));
+  }
   core::io::ReadOptions options;
   options.vdb_grid = args->get("vdb-grid").value_or("");
   auto loaded = core::io::read_mesh(in, options);
@@ -27,10 +34,9 @@ int run_convert(std::span<char* const> argv) {
   if (args->has("merge-nodes") || args->has("merge-tolerance")) {
     double tolerance = core::default_merge_tolerance(mesh.view());
     if (auto t = args->get("merge-tolerance")) {
-      try {
-        tolerance = std::stod(*t);
-      } catch (const std::exception&) {
-        return report_failure(core::cat("--merge-tolerance: '", *t, "' is not a number"));
+      const auto [end, parse_error] = std::from_chars(t->data(), t->data() + t->size(), tolerance);
+      if (parse_error != std::errc() || end != t->data() + t->size() || !std::isfinite(tolerance) || tolerance < 0) {
+        return report_failure(core::cat("--merge-tolerance: '", *t, "' is not a distance (a finite number >= 0)"));
       }
     }
     auto merged = core::merge_coincident_nodes(mesh.view(), tolerance);

@@ -1,5 +1,5 @@
-// pbvr info FILE [--json]
-#include <cstdio>
+// pbvr info FILE [--json] [--vdb-grid NAME]
+#include <algorithm>
 #include <iostream>
 
 #include <nlohmann/json.hpp>
@@ -103,7 +103,10 @@ void print_text(const json& j) {
 }  // namespace
 
 int report_failure(const std::string& message) {
-  std::cerr << "pbvr: " << message << "\n";
+  // One line whatever the message holds (an OpenVDB or OS message may contain line breaks).
+  std::string line = message;
+  std::replace(line.begin(), line.end(), '\n', ' ');
+  std::cerr << "pbvr: " << line << "\n";
   return 1;
 }
 
@@ -111,7 +114,7 @@ int run_info(std::span<char* const> argv) {
   static constexpr OptionSpec kSpecs[] = {{"json", false}, {"vdb-grid", true}};
   auto args = parse_args(argv, kSpecs, "info");
   if (!args.ok()) return report_failure(args.status().message);
-  if (args->positional.size() != 1) return report_failure("usage: pbvr info FILE [--json]");
+  if (args->positional.size() != 1) return report_failure("usage: pbvr info FILE [--json] [--vdb-grid NAME]");
   const std::string file = args->positional[0];
   core::io::ReadOptions options;
   options.vdb_grid = args->get("vdb-grid").value_or("");
@@ -140,7 +143,8 @@ int run_info(std::span<char* const> argv) {
     out = std::move(described).value();
   }
   if (args->has("json")) {
-    std::cout << out.dump(2) << "\n";
+    // Names come from the file and need not be UTF-8; JSON must be, so bad bytes become U+FFFD.
+    std::cout << out.dump(2, ' ', false, json::error_handler_t::replace) << "\n";
     return 0;
   }
   if (out.contains("series")) {

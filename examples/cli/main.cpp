@@ -1,9 +1,10 @@
 // pbvr: particle-based volume rendering of unstructured meshes.
-#include <cstdio>
 #include <iostream>
 #include <span>
+#include <string>
 #include <string_view>
 
+#include "core/io/readers.h"
 #include "examples/cli/commands.h"
 
 namespace {
@@ -11,35 +12,56 @@ namespace {
 constexpr std::string_view kUsage = R"(usage: pbvr <command> [options]
 
 commands:
-  info FILE [--json]                 describe a mesh or a .pvd series: counts, fields, bounds,
+  info FILE [--json] [--vdb-grid NAME]
+                                     describe a mesh or a .pvd series: counts, fields, bounds,
                                      validation report
-  convert IN OUT.vtu [--force] [--compress] [--merge-nodes[=TOL]]
-                                     write any readable mesh as VTK XML .vtu
+  convert IN OUT.vtu [--force] [--compress] [--merge-nodes] [--merge-tolerance D] [--vdb-grid NAME]
+                                     write any readable mesh as VTK XML .vtu; --merge-tolerance
+                                     implies --merge-nodes (default: 1e-6 of the bounding-box
+                                     diagonal); --vdb-grid picks the grid of a .vdb
+  reference FILE [--field NAME] [--tf TF.json|PRESET ...] [--range lo,hi|data] [--step N]
+            [--eye x,y,z] [--target x,y,z] [--up x,y,z] [--fovy DEG | --ortho HEIGHT]
+            [--size WxH] [--dt DT] [--subpixel L] [--tolerance T] [--background r,g,b]
+            -o OUT.exr|OUT.png [--force]
+                                     render the exact emission-absorption integral (CPU ray caster)
+  render FILE [the reference options] [--mode node] [--repetitions R] [--subpixel L]
+            [--density claim|dual] [--seed S] [--shading] [--radius-cap PX] [--line-radius W]
+            [--line-radius-px P] [--merge-nodes auto|on|off] [--device SEL] [--report FILE.json]
+                                     particle-based volume rendering on Vulkan; several --tf give
+                                     one image per TF (OUT_0, OUT_1, ...), the TF-change path
+  compare A.exr B.exr [--json]       RMSE and PSNR over linear RGB
+  devices [--device SEL]             the Vulkan devices and which one pbvr uses
   help                               this text
   version                            the pbvr version
-
-files: .vtu .vts .vtr .vti .pvtu .pvd .vtk .vdb
 )";
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc < 2) {
-    std::cerr << kUsage;
-    return 2;
-  }
+  if (argc < 2) return pbvr::cli::report_failure("no command given; 'pbvr help' lists them");
   const std::string_view command = argv[1];
   const std::span<char* const> rest(argv + 2, static_cast<std::size_t>(argc - 2));
-  if (command == "info") return pbvr::cli::run_info(rest);
-  if (command == "convert") return pbvr::cli::run_convert(rest);
+  // The library returns Status; what can still throw here (allocation, the JSON printer) must end
+  // in the same one-line report, not in std::terminate.
+  try {
+    if (command == "info") return pbvr::cli::run_info(rest);
+    if (command == "convert") return pbvr::cli::run_convert(rest);
+    if (command == "reference") return pbvr::cli::run_reference(rest);
+    if (command == "render") return pbvr::cli::run_render(rest);
+    if (command == "compare") return pbvr::cli::run_compare(rest);
+    if (command == "devices") return pbvr::cli::run_devices(rest);
+  } catch (const std::exception& e) {
+    return pbvr::cli::report_failure(std::string(command) + ": " + e.what());
+  }
   if (command == "help" || command == "--help" || command == "-h") {
-    std::cout << kUsage;
+    std::cout << kUsage << "\nfiles:";
+    for (const auto& extension : pbvr::core::io::supported_extensions()) std::cout << " " << extension;
+    std::cout << "\n";
     return 0;
   }
   if (command == "version" || command == "--version") {
     std::cout << "pbvr " << PBVR_VERSION << "\n";
     return 0;
   }
-  std::cerr << "pbvr: unknown command '" << command << "'\n" << kUsage;
-  return 2;
+  return pbvr::cli::report_failure("unknown command '" + std::string(command) + "'; 'pbvr help' lists them");
 }

@@ -104,6 +104,13 @@ core::Result<SceneOptions> scene_options(const Args& args) {
     o.ortho = v[0];
   }
   if (o.fovy && o.ortho) return error(Code::invalid_argument, "--fovy and --ortho exclude each other");
+  // Refused before anything is loaded or rendered; the writers check again when they rename.
+  const std::size_t images = std::max<std::size_t>(o.tf_specs.size(), 1);
+  for (std::size_t k = 0; k < images && !o.overwrite; ++k) {
+    const auto out_k = numbered_output(o.output, k, images);
+    std::error_code ec;
+    if (std::filesystem::exists(out_k, ec)) return error(Code::io_error, cat(out_k.string(), ": exists; pass --force to replace it"));
+  }
   return o;
 }
 

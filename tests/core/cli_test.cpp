@@ -1,0 +1,198 @@
+// The pbvr command-line tool, run as a process: `info --json` against the counts in
+// data/README.md, the one-line error contract, and `convert` (no overwrite without --force,
+// node merging, output type).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "core/geometry.h"
+#include "core/io/readers.h"
+#include "tests/core/test_util.h"
+
+namespace pbvr::test {
+namespace {
+
+using nlohmann::json;
+
+std::string quoted(const std::filesystem::path& path) { return core::cat("'", path.string(), "'"); }
+
+// `pbvr info FILE --json`, which must succeed with nothing on stderr and one JSON object on stdout.
+json info_json(const std::filesystem::path& file) {
+  const CommandResult r = run_command(cli() + " info " + quoted(file) + " --json");
+  EXPECT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(r.err, "");
+  return json::parse(r.out);
+}
+
+// A failed command: non-zero exit, nothing on stdout, and exactly one line on stderr, "pbvr: ..."
+// containing `named`.
+void expect_one_line_failure(const CommandResult& r, const std::string& named) {
+  EXPECT_NE(r.status, 0);
+  EXPECT_EQ(r.out, "");
+  EXPECT_EQ(r.err.rfind("pbvr: ", 0), 0u) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_TRUE(!r.err.empty() && r.err.back() == '\n') << r.err;
+  EXPECT_NE(r.err.find(named), std::string::npos) << "'" << named << "' not in: " << r.err;
+}
+
+const json* find_field(const json& j, const std::string& name) {
+  for (const json& f : j["fields"]) {
+    if (f["name"] == name) return &f;
+  }
+  return nullptr;
+}
+
+TEST(CliInfo, BluntfinJson) {
+  const auto file = data_file("vtk/bluntfin_tets.vtu");
+  const json j = info_json(file);
+  ASSERT_TRUE(j.is_object());
+  EXPECT_EQ(j["nodes"], 40960);
+  EXPECT_EQ(j["cells"], 187395);
+  EXPECT_EQ(j["cell_types"], json({{"tetra", 187395}}));
+  for (const char* name : {"Density", "Momentum", "StagnationEnergy", "Pressure"}) {
+    const json* f = find_field(j, name);
+    ASSERT_NE(f, nullptr) << name;
+    EXPECT_EQ((*f)["association"], "node");
+    EXPECT_EQ((*f)["components"], std::string(name) == "Momentum" ? 3 : 1) << name;
+  }
+  EXPECT_EQ(j["validation"]["zero_volume_cells"]["count"], 77);
+  EXPECT_EQ(j["validation"]["inverted_cells"]["count"], 0);
+
+  // The bounds are those of the mesh the library reads: two paths to the same numbers.
+  auto loaded = core::io::read_mesh(file);
+  ASSERT_TRUE(loaded.ok()) << loaded.status().message;
+  const core::Bounds b = core::bounds(loaded->mesh.view());
+  EXPECT_EQ(j["bounds"]["min"], json({b.lo.x, b.lo.y, b.lo.z}));
+  EXPECT_EQ(j["bounds"]["max"], json({b.hi.x, b.hi.y, b.hi.z}));
+}
+
+TEST(CliInfo, SeriesJsonDescribesStepsAndTheFirstStep) {
+  const json j = info_json(data_file("mfem/tinyzoo/heat.pvd"));
+  ASSERT_TRUE(j.contains("series"));
+  const json& steps = j["series"]["steps"];
+  ASSERT_EQ(steps.size(), 5u);
+  const double times[] = {0, 0.01, 0.02, 0.03, 0.04};
+  for (std::size_t i = 0; i < 5; ++i) {
+    EXPECT_EQ(steps[i]["time"].get<double>(), times[i]) << "step " << i;
+    ASSERT_EQ(steps[i]["files"].size(), 1u);
+    EXPECT_EQ(std::filesystem::path(steps[i]["files"][0].get<std::string>()).parent_path().filename().string(),
+              core::cat("Cycle0000", i < 2 ? "0" : "", i * 5));
+  }
+  EXPECT_EQ(j["nodes"], 12664);
+  EXPECT_EQ(j["cells"], 2344);
+  EXPECT_EQ(j["cell_types"], json({{"hexahedron", 512}, {"wedge", 512}, {"pyramid", 216}, {"tetra", 1104}}));
+  ASSERT_NE(find_field(j, "T"), nullptr);
+}
+
+TEST(CliErrors, MissingFile) {
+  TempDir dir;
+  const auto missing = dir / "absent.vtu";
+  expect_one_line_failure(run_command(cli() + " info " + quoted(missing)), missing.string());
+  expect_one_line_failure(run_command(cli() + " convert " + quoted(missing) + " " + quoted(dir / "out.vtu")), missing.string());
+}
+
+TEST(CliErrors, UnknownOptionAndCommand) {
+  const auto file = data_file("vtk/tetraMesh.vtk");
+  expect_one_line_failure(run_command(cli() + " info " + quoted(file) + " --bogus"), "--bogus");
+  expect_one_line_failure(run_command(cli() + " convert " + quoted(file) + " out.vtu --bogus=1"), "--bogus");
+  expect_one_line_failure(run_command(cli() + " frobnicate"), "frobnicate");
+}
+
+TEST(CliErrors, MalformedFiles) {
+  TempDir dir;
+  const auto garbage = dir / "garbage.vtu";
+  write_text(garbage, "<VTKFile type=\"UnstructuredGrid\"><UnstructuredGrid><Piece NumberOfPoints=\"3\"");
+  const std::string whole = read_text(data_file("vtk/can.vtu"));
+  const auto truncated = dir / "truncated.vtu";
+  write_text(truncated, whole.substr(0, whole.size() / 2));
+  const auto legacy = dir / "broken.vtk";
+  write_text(legacy, "# vtk DataFile Version 3.0\nbroken\nASCII\nDATASET UNSTRUCTURED_GRID\nPOINTS 4 float\n0 0 0 1 0 0\n");
+  for (const auto& file : {garbage, truncated, legacy}) {
+    SCOPED_TRACE(file.string());
+    expect_one_line_failure(run_command(cli() + " info " + quoted(file)), file.string());
+    expect_one_line_failure(run_command(cli() + " info " + quoted(file) + " --json"), file.string());
+  }
+}
+
+// Field names come from the file and may be any bytes; the JSON printed must still be valid
+// (nlohmann::json throws on invalid UTF-8 unless told to replace it).
+TEST(CliInfo, NonUtf8FieldNameStillPrintsJson) {
+  TempDir dir;
+  const auto file = dir / "latin1.vtu";
+  write_text(file,
+             "<VTKFile type=\"UnstructuredGrid\" version=\"1.0\"><UnstructuredGrid><Piece NumberOfPoints=\"4\" NumberOfCells=\"1\">"
+             "<PointData><DataArray type=\"Float32\" Name=\"temp\xe9rature\" format=\"ascii\">1 2 3 4</DataArray></PointData>"
+             "<Points><DataArray type=\"Float32\" NumberOfComponents=\"3\" format=\"ascii\">0 0 0 1 0 0 0 1 0 0 0 1</DataArray></Points>"
+             "<Cells><DataArray type=\"Int32\" Name=\"connectivity\" format=\"ascii\">0 1 2 3</DataArray>"
+             "<DataArray type=\"Int32\" Name=\"offsets\" format=\"ascii\">4</DataArray>"
+             "<DataArray type=\"UInt8\" Name=\"types\" format=\"ascii\">10</DataArray></Cells>"
+             "</Piece></UnstructuredGrid></VTKFile>\n");
+  const json j = info_json(file);
+  ASSERT_EQ(j["fields"].size(), 1u);
+  EXPECT_EQ(j["fields"][0]["name"], "temp\xef\xbf\xbdrature");
+  EXPECT_EQ(j["fields"][0]["range"], json({1.0, 4.0}));
+}
+
+TEST(CliConvert, WritesWhatInfoReadsAndNeverOverwritesWithoutForce) {
+  TempDir dir;
+  const auto in = data_file("vtk/notch_stress_fixed.vtk");
+  const auto out = dir / "notch.vtu";
+  const CommandResult first = run_command(cli() + " convert " + quoted(in) + " " + quoted(out));
+  ASSERT_EQ(first.status, 0) << first.err;
+  const json before = info_json(in), after = info_json(out);
+  for (const char* key : {"nodes", "cells", "cell_types", "bounds"}) EXPECT_EQ(after[key], before[key]) << key;
+  ASSERT_EQ(after["fields"].size(), before["fields"].size());
+  for (const json& f : before["fields"]) {
+    const json* g = find_field(after, f["name"]);
+    ASSERT_NE(g, nullptr) << f["name"];
+    EXPECT_EQ(*g, f);
+  }
+
+  const std::string written = read_text(out);
+  const auto other = data_file("vtk/tetraMesh.vtk");
+  expect_one_line_failure(run_command(cli() + " convert " + quoted(other) + " " + quoted(out)), out.string());
+  EXPECT_EQ(read_text(out), written);
+
+  const CommandResult forced = run_command(cli() + " convert " + quoted(other) + " " + quoted(out) + " --force --compress");
+  ASSERT_EQ(forced.status, 0) << forced.err;
+  EXPECT_EQ(info_json(out)["cells"], info_json(other)["cells"]);
+  EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir.path()), std::filesystem::directory_iterator{}), 1)
+      << "temporary files left behind";
+}
+
+// MFEM writes every element with its own node copies; merging must remove every coincident node
+// and keep every cell.
+TEST(CliConvert, MergeNodesRemovesCoincidentNodes) {
+  TempDir dir;
+  const auto in = data_file("mfem/tinyzoo/Cycle000000/data.pvtu");
+  const auto out = dir / "merged.vtu";
+  const json before = info_json(in);
+  ASSERT_GT(before["validation"]["coincident_nodes"].get<std::int64_t>(), 0);
+  const CommandResult r = run_command(cli() + " convert " + quoted(in) + " " + quoted(out) + " --merge-nodes");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const json after = info_json(out);
+  EXPECT_LT(after["nodes"].get<std::int64_t>(), before["nodes"].get<std::int64_t>());
+  EXPECT_EQ(after["nodes"].get<std::int64_t>(),
+            before["nodes"].get<std::int64_t>() - before["validation"]["coincident_nodes"].get<std::int64_t>());
+  EXPECT_EQ(after["validation"]["coincident_nodes"], 0);
+  EXPECT_EQ(after["cells"], before["cells"]);
+  EXPECT_EQ(after["cell_types"], before["cell_types"]);
+}
+
+TEST(CliConvert, RefusesOtherOutputTypesAndBadTolerances) {
+  TempDir dir;
+  const auto in = data_file("vtk/tetraMesh.vtk");
+  const auto vtk = dir / "out.vtk";
+  expect_one_line_failure(run_command(cli() + " convert " + quoted(in) + " " + quoted(vtk)), vtk.string());
+  for (const char* tolerance : {"abc", "1e-3x", "-1", "nan"}) {
+    expect_one_line_failure(run_command(cli() + " convert " + quoted(in) + " " + quoted(dir / "out.vtu") + " --merge-tolerance " + tolerance),
+                            std::string("'") + tolerance + "'");
+  }
+  EXPECT_TRUE(std::filesystem::is_empty(dir.path()));
+}
+
+}  // namespace
+}  // namespace pbvr::test

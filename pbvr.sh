@@ -76,14 +76,28 @@ cmd_demo() {
   local out="$ROOT/out/demo"
   mkdir -p "$out"
   local pbvr="$ROOT/build/bin/pbvr"
-  "$pbvr" info "$DATA/vtk/bluntfin_tets.vtu"
+  local mesh="$DATA/vtk/bluntfin_tets.vtu"
+  "$pbvr" info "$mesh"
   echo
-  "$pbvr" info "$DATA/mfem/fichera16/heat.pvd" --json >"$out/fichera16.json"
-  "$pbvr" convert "$DATA/mfem/fichera16/Cycle000020/data.pvtu" "$out/fichera16_step20_merged.vtu" --merge-nodes --force
+  # The oracle: the exact emission-absorption integral (CPU ray caster).
+  "$pbvr" reference "$mesh" --field Density --tf viridis --size 512x512 -o "$out/bluntfin_reference.exr" --force
+  "$pbvr" reference "$mesh" --field Density --tf viridis --size 512x512 -o "$out/bluntfin_reference.png" --force
+  # Process 1 (node particles) on Vulkan, with a TF change: one setup, two images.
+  "$pbvr" render "$mesh" --field Density --tf viridis --tf "cool to warm" --size 512x512 --mode node \
+    --repetitions 64 --seed 1 -o "$out/bluntfin_node.exr" --report "$out/bluntfin_node.json" --force
+  "$pbvr" render "$mesh" --field Density --tf viridis --tf "cool to warm" --size 512x512 --mode node \
+    --repetitions 64 --seed 1 -o "$out/bluntfin_node.png" --force
+  echo -n "node image (R = 64) against the reference: "
+  "$pbvr" compare "$out/bluntfin_node_0.exr" "$out/bluntfin_reference.exr"
+  # A mixed-cell MFEM time step (its elements share no nodes; node mode merges them).
+  "$pbvr" render "$DATA/mfem/fichera16/heat.pvd" --step 4 --field T --size 512x512 --repetitions 32 \
+    --eye 3,2.5,4 -o "$out/fichera16_step20_node.png" --force
   echo
   echo "demo output in $out:"
-  echo "  $out/fichera16.json                 (pbvr info --json of the MFEM series)"
-  echo "  $out/fichera16_step20_merged.vtu    (last step, coincident nodes merged; opens in ParaView)"
+  echo "  bluntfin_reference.png / .exr      the reference integral (PNG is sRGB-encoded, EXR linear RGBA + Z)"
+  echo "  bluntfin_node_0.png, _1.png (.exr)  node particles, R = 64, before and after the TF change"
+  echo "  bluntfin_node.json                  per-phase times and particle counts of that render"
+  echo "  fichera16_step20_node.png           the last MFEM time step, node particles"
 }
 
 cmd_test() {

@@ -17,6 +17,7 @@ using namespace method::f32;  // pbvr_real, pbvr_vec3, the formulas, random and 
 using glm::dot;
 using glm::mix;
 using glm::normalize;
+using std::abs;
 using std::ceil;
 using std::floor;
 using std::max;
@@ -34,6 +35,7 @@ struct Kernel {
   gpu::RenderParams params;
 
   NodeRecord node_at(uint i) const { return mesh.nodes[i]; }
+  pbvr_vec3 node_xyz(uint i) const { return {mesh.nodes[i].x, mesh.nodes[i].y, mesh.nodes[i].z}; }
   CornerRecord corner_at(uint c) const { return mesh.corners[c]; }
   CellRecord cell_at(uint e) const { return mesh.cells[e]; }
   uint connectivity_at(uint k) const { return mesh.connectivity[k]; }
@@ -60,7 +62,8 @@ NodeKernel::NodeKernel(const NodeParticles& mesh, const std::vector<glm::vec4>& 
 NodeKernel::~NodeKernel() = default;
 
 std::optional<Particle> NodeKernel::particle(std::uint32_t node, std::uint32_t repetition) const {
-  const auto p = impl_->k.node_particle(node, repetition);
+  const gpu::NodeRecord n = impl_->k.node_at(node);
+  const auto p = impl_->k.place_node_particle(n, impl_->k.node_particle_size(n), node, repetition);
   if (p.status != kernel::Kernel::kParticleDrawn) return std::nullopt;
   return Particle{p.center, p.radius};
 }

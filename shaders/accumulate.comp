@@ -23,11 +23,6 @@ vec4 table_entry(uint i) { return tf[i]; }
 #include "shared/table_body.h"
 #include "samples.glsl"
 
-// A headlight: ambient plus two-sided diffuse along the view direction.
-vec3 shade(vec3 color, vec3 normal, vec3 view) {
-  return color * (0.3 + 0.7 * abs(dot(normal, view)));
-}
-
 void main() {
   uint pixel = gl_GlobalInvocationID.y * gl_NumWorkGroups.x * gl_WorkGroupSize.x + gl_GlobalInvocationID.x;
   uint pixels = params.width * params.height;
@@ -35,7 +30,6 @@ void main() {
   uint px = pixel % params.width, py = pixel / params.width;
   uint l = params.subpixel;
   uint row = params.width * l;
-  vec3 forward = vec3(params.forward[0], params.forward[1], params.forward[2]);
   vec4 color = sums[2u * pixel];
   vec4 depth = sums[2u * pixel + 1u];
   for (uint k = 0u; k < pass.reps_in_pass; ++k) {
@@ -44,16 +38,7 @@ void main() {
       for (uint sx = 0u; sx < l; ++sx) {
         uint64_t v = samples[base + (py * l + sy) * row + px * l + sx];
         if (v == kEmptySample) continue;
-        uint payload = sample_payload(v);
-        vec3 c;
-        if (params.shading != 0u) {
-          c = table_at(float(payload >> 16) / 65535.0).rgb;
-          vec2 o = vec2(float((payload >> 8) & 255u), float(payload & 255u)) / 255.0 * 2.0 - 1.0;
-          c = shade(c, from_octahedral(o), forward);
-        } else {
-          c = tf_lookup(uintBitsToFloat(payload)).rgb;
-        }
-        color += vec4(c, 1.0);
+        color += vec4(unpack_color(sample_payload(v)), 1.0);
         depth.x += sample_depth(v);
       }
     }

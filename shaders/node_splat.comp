@@ -24,6 +24,7 @@ layout(std430, binding = 8) readonly buffer Gradients { vec4 gradients[]; };
 layout(push_constant) uniform Push { PassConstants pass; };
 
 NodeRecord node_at(uint i) { return nodes[i]; }
+vec3 node_xyz(uint i) { return vec3(nodes[i].x, nodes[i].y, nodes[i].z); }
 CornerRecord corner_at(uint c) { return corners[c]; }
 CellRecord cell_at(uint e) { return cells[e]; }
 uint connectivity_at(uint k) { return connectivity[k]; }
@@ -38,15 +39,15 @@ void main() {
   uint local = gl_GlobalInvocationID.x;
   if (local >= pass.item_count) return;
   uint node = pass.item_offset + local;
-  float s = nodes[node].scalar;
-  uint payload = params.shading != 0u ? shaded_payload(s, gradients[node].xyz) : floatBitsToUint(s);
+  NodeRecord n = nodes[node];
+  NodeParticleSize size = node_particle_size(n);
+  if (size.status == kAlphaZero) atomicAdd(counters.skipped_alpha, pass.reps_in_pass);
+  if (size.status != kParticleDrawn) return;
+  vec3 color = tf_lookup(n.scalar).rgb;
+  if (params.shading != 0u) color = shade(color, gradients[node].xyz, vec3(params.forward[0], params.forward[1], params.forward[2]));
+  uint payload = pack_color(color);
   for (uint k = 0u; k < pass.reps_in_pass; ++k) {
-    NodeParticle p = node_particle(node, pass.repetition_base + k);
-    if (p.status == kAlphaZero) {
-      // The opacity is the same in every repetition: count once per repetition and stop.
-      atomicAdd(counters.skipped_alpha, pass.reps_in_pass);
-      return;
-    }
+    NodeParticle p = place_node_particle(n, size, node, pass.repetition_base + k);
     if (p.status == kParticleDrawn) splat(p.center, p.radius, payload, k);
   }
 }

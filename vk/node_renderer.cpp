@@ -59,6 +59,7 @@ core::Result<std::unique_ptr<NodeRenderer>> NodeRenderer::create(Device& device,
   PBVR_ASSIGN_OR_RETURN(r->gradients_, r->has_gradients_ ? device_buffer(device, particles.gradients)
                                                          : create_buffer(device, 16, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, MemoryUse::device));
   r->node_count_ = particles.nodes.size();
+  r->timestamps_ = std::make_unique<Timestamps>(device, 2);
   return r;
 }
 
@@ -168,7 +169,11 @@ core::Result<core::Image> NodeRenderer::render(const core::Camera& camera, const
     const bool first = done == 0;
     gpu::PassConstants pass{static_cast<std::uint32_t>(done), k, 0, 0};
     phases.push_back([&, first, k](VkCommandBuffer cmd) {
-      if (first) vkCmdFillBuffer(cmd, sums_.handle, 0, VK_WHOLE_SIZE, 0);
+      if (first) {
+        timestamps_->reset(cmd);
+        timestamps_->write(cmd, 0);
+        vkCmdFillBuffer(cmd, sums_.handle, 0, VK_WHOLE_SIZE, 0);
+      }
       vkCmdFillBuffer(cmd, samples_.handle, 0, std::uint64_t{p.sample_count} * 8 * k, 0xFFFFFFFFu);
       compute_barrier(cmd);
     });
@@ -196,6 +201,7 @@ core::Result<core::Image> NodeRenderer::render(const core::Camera& camera, const
   PBVR_TRY(submit_and_wait(device_, [&](VkCommandBuffer cmd) {
     resolve_.dispatch(device_, cmd, resolve_buffers, nullptr, 0, pgx, pgy);
     compute_barrier(cmd);
+    timestamps_->write(cmd, 1);
   }));
   const double projection_s = seconds_since(projection_started);
 
@@ -216,6 +222,7 @@ core::Result<core::Image> NodeRenderer::render(const core::Camera& camera, const
     stats->projection_s = projection_s;
     stats->readback_s = seconds_since(readback_started);
     stats->clear_s = clear_s;
+    stats->device_projection_s = timestamps_->seconds(0, 1);
     stats->splat_s = splat_s;
     stats->accumulate_s = accumulate_s;
   }

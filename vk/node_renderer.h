@@ -13,6 +13,7 @@
 #include "core/node_particles.h"
 #include "core/transfer_function.h"
 #include "vk/buffer.h"
+#include "vk/commands.h"
 #include "vk/device.h"
 #include "vk/pipeline.h"
 
@@ -41,6 +42,7 @@ struct RenderStats {
   int reps_per_pass = 0;
   double upload_s = 0.0, projection_s = 0.0, readback_s = 0.0;
   double clear_s = 0.0, splat_s = 0.0, accumulate_s = 0.0;  // with profile_phases
+  double device_projection_s = 0.0;  // GPU timestamps around all passes; 0 without timestamps
 };
 
 class NodeRenderer {
@@ -65,6 +67,7 @@ class NodeRenderer {
   ComputePipeline splat_, accumulate_, resolve_;
   Buffer params_, table_, nodes_, corners_, cells_, connectivity_, gradients_, counters_;
   Buffer samples_, sums_, rgba_, depth_;
+  std::unique_ptr<Timestamps> timestamps_;
   std::uint64_t node_count_ = 0;
   bool has_gradients_ = false;
   core::TransferTable table_info_;

@@ -65,9 +65,10 @@ nlohmann::json run_scene(vk::Device& device, const std::string& name, core::Mesh
   const core::MeshView view = mesh.view();
   const core::ScalarField scalar = *core::select_scalar(view, {field, core::FieldSelector::kMagnitude});
   const core::TransferFunction tf_a = core::builtin_preset("viridis")->rescaled(scalar.min, scalar.max);
-  // The TF change: another colour map with the opacity ramp reversed.
+  // The TF change: another colour map and a steeper opacity ramp (alpha^2).
   core::TransferFunction tf_b = core::builtin_preset("cool to warm")->rescaled(scalar.min, scalar.max);
-  for (auto& p : tf_b.opacity) p.alpha = 1.0 - p.alpha;
+  tf_b.opacity = tf_a.opacity;
+  for (auto& p : tf_b.opacity) p.alpha *= p.alpha;
   const core::Camera camera = core::default_camera(core::bounds(view), 512, 512);
   const double dt = core::mean_edge_length(view);
   nlohmann::json out = {{"scene", name}, {"cells", mesh.cell_count()}, {"nodes", mesh.node_count()}, {"size", "512x512"}};

@@ -111,7 +111,13 @@ int run_render(std::span<char* const> argv) {
   if (!particles.ok()) return report_failure(core::cat(options->input.string(), ": ", particles.status().message));
   const double particles_s = since(setup_started);
   const auto device_started = Clock::now();
-  auto device = vk::create_device({.selector = args->get("device").value_or(""), .validation = false});
+  // Debug builds run with the validation layer (its messages are printed at the end).
+#ifdef NDEBUG
+  constexpr bool kValidation = false;
+#else
+  constexpr bool kValidation = true;
+#endif
+  auto device = vk::create_device({.selector = args->get("device").value_or(""), .validation = kValidation});
   if (!device.ok()) return report_failure(device.status().message);
   const double device_s = since(device_started);
   const auto upload_started = Clock::now();
@@ -143,6 +149,7 @@ int run_render(std::span<char* const> argv) {
                                  {"transfer_function", scene->tfs[k].name},
                                  {"upload_s", upload_s + stats.upload_s},
                                  {"projection_s", stats.projection_s},
+                                 {"device_projection_s", stats.device_projection_s},
                                  {"readback_s", stats.readback_s},
                                  {"write_s", since(write_started)},
                                  {"table_bytes", (*renderer)->last_upload_bytes()},
@@ -158,6 +165,7 @@ int run_render(std::span<char* const> argv) {
   report["options"] = {{"mode", mode}, {"density", density_name}, {"repetitions", render.repetitions},
                        {"subpixel", render.subpixel_level}, {"seed", render.seed}, {"dt", render.dt},
                        {"size", {scene->camera.width, scene->camera.height}}};
+  for (const auto& message : (*device)->validation_log()) std::cerr << "pbvr: validation: " << message << "\n";
   if (auto path = args->get("report")) {
     if (auto s = core::io::write_file_atomically(*path, report.dump(2) + "\n", options->overwrite); !s.ok()) return report_failure(s.message);
   }

@@ -4,7 +4,8 @@
 // (node, repetition, seed) uniformly in the node's share of one of its cells, picked with
 // probability V_E / k_E / V_i^dual, so the particles of a repetition are independent and their
 // average over repetitions converges to the integral instead of freezing on the lattice.
-// Needs in scope: `params`, node_at(i), corner_at(c), cell_at(e), connectivity_at(k) and
+// Needs in scope: `params`, node_at(i), node_xyz(i) (the position alone: CPU implementations
+// gather whole structs field by field), corner_at(c), cell_at(e), connectivity_at(k) and
 // table_body.h. No include guard.
 
 PBVR_CONST uint kParticleDrawn = 0u;
@@ -12,59 +13,71 @@ PBVR_CONST uint kNoParticle = 1u;     // the node has none (unused, NaN, degener
 PBVR_CONST uint kAlphaZero = 2u;      // its opacity is 0
 PBVR_CONST uint kRodNotDrawn = 3u;    // a line node whose draw (probability alpha) failed
 
+// What the TF decides for a node, the same in every repetition: opacity and radius.
+struct NodeParticleSize {
+  pbvr_real alpha;
+  pbvr_real radius;  // rods: 0 when the radius is given in pixels (set per position)
+  uint status;
+};
+
 struct NodeParticle {
   pbvr_vec3 center;
   pbvr_real radius;
   uint status;
 };
 
-PBVR_SHARED pbvr_vec3 node_position(uint i) {
-  NodeRecord m = node_at(i);
-  return pbvr_vec3(m.x, m.y, m.z);
-}
-
-// The world point of parametric pc in a cell: sum of N_k(pc) x_k with constant indices (the
-// weights of a cell's missing nodes are 0; their reads are clamped to its last node).
+// The world point of parametric pc in a cell: sum of N_k(pc) x_k over the cell's nodes, with
+// constant indices (reads of a 4-node cell stop at 4).
 PBVR_SHARED pbvr_vec3 cell_point(CellRecord cell, pbvr_vec3 pc) {
   ShapeWeights w = shape_weights(int(cell.type), pc);
-  uint last = cell.first + uint(nodes_per_type(int(cell.type))) - 1u;
-  pbvr_vec3 x = w.n[0] * node_position(connectivity_at(cell.first));
-  x += w.n[1] * node_position(connectivity_at(min(cell.first + 1u, last)));
-  x += w.n[2] * node_position(connectivity_at(min(cell.first + 2u, last)));
-  x += w.n[3] * node_position(connectivity_at(min(cell.first + 3u, last)));
-  x += w.n[4] * node_position(connectivity_at(min(cell.first + 4u, last)));
-  x += w.n[5] * node_position(connectivity_at(min(cell.first + 5u, last)));
-  x += w.n[6] * node_position(connectivity_at(min(cell.first + 6u, last)));
-  x += w.n[7] * node_position(connectivity_at(min(cell.first + 7u, last)));
+  int count = nodes_per_type(int(cell.type));
+  pbvr_vec3 x = w.n[0] * node_xyz(connectivity_at(cell.first));
+  x += w.n[1] * node_xyz(connectivity_at(cell.first + 1u));
+  if (count > 2) x += w.n[2] * node_xyz(connectivity_at(cell.first + 2u));
+  if (count > 3) x += w.n[3] * node_xyz(connectivity_at(cell.first + 3u));
+  if (count > 4) {
+    x += w.n[4] * node_xyz(connectivity_at(cell.first + 4u));
+    if (count > 5) x += w.n[5] * node_xyz(connectivity_at(cell.first + 5u));
+    if (count > 6) {
+      x += w.n[6] * node_xyz(connectivity_at(cell.first + 6u));
+      x += w.n[7] * node_xyz(connectivity_at(cell.first + 7u));
+    }
+  }
   return x;
 }
 
-PBVR_SHARED NodeParticle node_particle(uint node, uint repetition) {
+PBVR_SHARED NodeParticleSize node_particle_size(NodeRecord n) {
+  NodeParticleSize z;
+  z.alpha = pbvr_real(0.0);
+  z.radius = pbvr_real(0.0);
+  z.status = kNoParticle;
+  if (n.dimension == 0u) return z;
+  z.alpha = clamp_alpha(tf_lookup(n.scalar).w);
+  if (!(z.alpha > pbvr_real(0.0))) {
+    z.status = kAlphaZero;
+    return z;
+  }
+  // Radius by the dimension of the node's cells (method.md §5). Rods: the radius drops out of
+  // the density, so it is the user's, and the TF opacity becomes the probability that the
+  // node's particle is drawn.
+  if (n.dimension == 3u) z.radius = node_radius(z.alpha, pbvr_real(1.0) / n.measure, params.dt);
+  else if (n.dimension == 2u) z.radius = slab_radius(z.alpha, n.measure, params.dt);
+  else z.radius = params.line_radius;
+  z.status = kParticleDrawn;
+  return z;
+}
+
+// The particle of a node of size z in one repetition.
+PBVR_SHARED NodeParticle place_node_particle(NodeRecord n, NodeParticleSize z, uint node, uint repetition) {
   NodeParticle p;
   p.center = pbvr_vec3(pbvr_real(0.0), pbvr_real(0.0), pbvr_real(0.0));
-  p.radius = pbvr_real(0.0);
-  p.status = kNoParticle;
-  NodeRecord n = node_at(node);
-  if (n.dimension == 0u) return p;
-  pbvr_real alpha = clamp_alpha(tf_lookup(n.scalar).w);
-  if (!(alpha > pbvr_real(0.0))) {
-    p.status = kAlphaZero;
-    return p;
-  }
+  p.radius = z.radius;
+  p.status = z.status;
+  if (z.status != kParticleDrawn) return p;
   uint stream = random_stream(node, repetition, params.seed);
-  // Radius by the dimension of the node's cells (method.md §5).
-  if (n.dimension == 3u) {
-    p.radius = node_radius(alpha, pbvr_real(1.0) / n.measure, params.dt);
-  } else if (n.dimension == 2u) {
-    p.radius = slab_radius(alpha, n.measure, params.dt);
-  } else {
-    // Rods: the radius drops out of the density, so it is the user's, and the TF opacity is the
-    // probability that the node's particle is drawn.
-    if (uniform_open(random_draw(stream, 5u)) >= alpha) {
-      p.status = kRodNotDrawn;
-      return p;
-    }
-    p.radius = params.line_radius;
+  if (n.dimension == 1u && uniform_open(random_draw(stream, 5u)) >= z.alpha) {
+    p.status = kRodNotDrawn;
+    return p;
   }
   // The node's share of one of its cells: a uniform entry of its alias table, kept with the
   // entry's probability (the fraction of the same draw), else its alias.
@@ -80,10 +93,9 @@ PBVR_SHARED NodeParticle node_particle(uint node, uint repetition) {
   if (n.dimension == 1u && params.line_radius <= pbvr_real(0.0)) {
     // Rod radius given in pixels: the footprint at the particle's depth.
     pbvr_vec3 eye = pbvr_vec3(params.eye[0], params.eye[1], params.eye[2]);
-    pbvr_real z = dot(p.center - eye, pbvr_vec3(params.forward[0], params.forward[1], params.forward[2]));
-    pbvr_real scale = params.orthographic != 0u ? params.half_height : max(z, params.near_depth) * params.tan_half_fovy;
+    pbvr_real z_view = dot(p.center - eye, pbvr_vec3(params.forward[0], params.forward[1], params.forward[2]));
+    pbvr_real scale = params.orthographic != 0u ? params.half_height : max(z_view, params.near_depth) * params.tan_half_fovy;
     p.radius = params.line_radius_px * pbvr_real(2.0) * scale / pbvr_real(params.height);
   }
-  p.status = kParticleDrawn;
   return p;
 }

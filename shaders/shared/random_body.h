@@ -12,9 +12,10 @@ PBVR_SHARED uint hash_u32(uint x) {
   return x;
 }
 
-// The random stream of one item (node, cell, ...) in one repetition.
+// The random stream of one item (node, cell, ...) in one repetition: two rounds of the hash over
+// the item and (repetition, seed) combined by a multiply that keeps repetitions apart.
 PBVR_SHARED uint random_stream(uint key, uint repetition, uint seed) {
-  return hash_u32(key ^ hash_u32(repetition ^ hash_u32(seed + 0x9e3779b9u)));
+  return hash_u32(key ^ hash_u32(repetition * 0x9e3779b9u + seed));
 }
 
 // Draw k of a stream.

@@ -9,6 +9,10 @@ struct Footprint {
   pbvr_real depth;     // view depth of the centre: offset . forward
   pbvr_real offset_right;  // offset . right
   pbvr_real offset_up;     // offset . up
+  pbvr_real a0;            // ray direction (a, b, 1) of sample (x, y): a = a0 + x a1, b = b0 + y b1
+  pbvr_real a1;
+  pbvr_real b0;
+  pbvr_real b1;
   pbvr_real cx;        // centre in sample units
   pbvr_real cy;
   pbvr_real radius;    // world radius after the cap
@@ -18,7 +22,8 @@ struct Footprint {
   int y0;
   int y1;
   bool capped;
-  bool culled;         // at/behind the near plane or entirely off-screen
+  bool culled;         // at/behind the near plane or entirely off-screen (the range may be empty
+                       // for a disc on screen that covers no sample centre)
 };
 
 PBVR_SHARED pbvr_vec3 params_vec(pbvr_real x, pbvr_real y, pbvr_real z) { return pbvr_vec3(x, y, z); }
@@ -43,11 +48,21 @@ PBVR_SHARED Footprint footprint(pbvr_vec3 center, pbvr_real radius) {
   f.r_samples = pbvr_real(0.0);
   f.offset_right = pbvr_real(0.0);
   f.offset_up = pbvr_real(0.0);
+  f.a0 = pbvr_real(0.0);
+  f.a1 = pbvr_real(0.0);
+  f.b0 = pbvr_real(0.0);
+  f.b1 = pbvr_real(0.0);
   if (f.culled) return f;
   pbvr_real w = pbvr_real(params.width * params.subpixel);
   pbvr_real h = pbvr_real(params.height * params.subpixel);
   bool ortho = params.orthographic != 0u;
   pbvr_real scale = ortho ? params.half_height : f.depth * params.tan_half_fovy;
+  // Sample (x, y) looks along forward + a right + b up with
+  // a = (2 (x + 1/2) / w - 1) tan aspect and b = (1 - 2 (y + 1/2) / h) tan.
+  f.a1 = pbvr_real(2.0) * params.tan_half_fovy * params.aspect / w;
+  f.a0 = (pbvr_real(1.0) / w - pbvr_real(1.0)) * params.tan_half_fovy * params.aspect;
+  f.b1 = -pbvr_real(2.0) * params.tan_half_fovy / h;
+  f.b0 = (pbvr_real(1.0) - pbvr_real(1.0) / h) * params.tan_half_fovy;
   f.offset_right = dot(f.offset, right);
   f.offset_up = dot(f.offset, up);
   f.cx = (f.offset_right / (scale * params.aspect) + pbvr_real(1.0)) * pbvr_real(0.5) * w;
@@ -61,11 +76,14 @@ PBVR_SHARED Footprint footprint(pbvr_vec3 center, pbvr_real radius) {
   // The sphere's silhouette is wider than r / z off-axis: bound with z - r.
   pbvr_real bound = ortho ? f.r_samples
                           : f.radius * h / (pbvr_real(2.0) * params.tan_half_fovy * max(f.depth - f.radius, params.near_depth));
-  f.x0 = max(int(floor(f.cx - bound)), 0);
-  f.x1 = min(int(ceil(f.cx + bound)), int(w) - 1);
-  f.y0 = max(int(floor(f.cy - bound)), 0);
-  f.y1 = min(int(ceil(f.cy + bound)), int(h) - 1);
-  f.culled = f.x0 > f.x1 || f.y0 > f.y1;
+  // Samples whose centres (x + 1/2, y + 1/2) lie within the bound.
+  f.x0 = max(int(ceil(f.cx - bound - pbvr_real(0.5))), 0);
+  f.x1 = min(int(floor(f.cx + bound - pbvr_real(0.5))), int(w) - 1);
+  f.y0 = max(int(ceil(f.cy - bound - pbvr_real(0.5))), 0);
+  f.y1 = min(int(floor(f.cy + bound - pbvr_real(0.5))), int(h) - 1);
+  // Culled: entirely off-screen. A disc on screen that covers no sample centre is drawn (it
+  // just covers nothing), as it should be: no disc is rounded up to a sample.
+  f.culled = f.cx + bound < pbvr_real(0.0) || f.cx - bound > w || f.cy + bound < pbvr_real(0.0) || f.cy - bound > h;
   return f;
 }
 
@@ -80,10 +98,8 @@ PBVR_SHARED bool covers(Footprint f, int x, int y) {
   // |d x v|^2 <= r^2 |v|^2 (and in front: d . v > 0). The cross product's components are
   // differences of quantities of the particle's own scale, so float keeps them accurate where
   // |d|^2 - (d.v)^2 / |v|^2 would cancel catastrophically for small particles far away.
-  pbvr_real w = pbvr_real(params.width * params.subpixel);
-  pbvr_real h = pbvr_real(params.height * params.subpixel);
-  pbvr_real a = (pbvr_real(2.0) * (pbvr_real(x) + pbvr_real(0.5)) / w - pbvr_real(1.0)) * params.tan_half_fovy * params.aspect;
-  pbvr_real b = (pbvr_real(1.0) - pbvr_real(2.0) * (pbvr_real(y) + pbvr_real(0.5)) / h) * params.tan_half_fovy;
+  pbvr_real a = f.a0 + pbvr_real(x) * f.a1;
+  pbvr_real b = f.b0 + pbvr_real(y) * f.b1;
   pbvr_real along = f.depth + a * f.offset_right + b * f.offset_up;
   pbvr_real cx = f.offset_up - f.depth * b;
   pbvr_real cy = f.depth * a - f.offset_right;

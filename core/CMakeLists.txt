@@ -18,6 +18,7 @@ add_library(pbvr_core STATIC
   reference.cpp
   node_particles.cpp
   splat_cpu.cpp
+  render_params.cpp
   io/parse.cpp
   io/codec.cpp
   io/cells.cpp

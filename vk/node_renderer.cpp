@@ -31,12 +31,6 @@ core::Result<Buffer> device_buffer(Device& device, const std::vector<T>& data) {
   return b;
 }
 
-void set3(float* out, const glm::dvec3& v) {
-  out[0] = static_cast<float>(v.x);
-  out[1] = static_cast<float>(v.y);
-  out[2] = static_cast<float>(v.z);
-}
-
 }  // namespace
 
 std::pair<std::uint32_t, std::uint32_t> grid_for(std::uint64_t groups, std::uint32_t max_x) {
@@ -113,33 +107,7 @@ core::Result<core::Image> NodeRenderer::render(const core::Camera& camera, const
   const auto l = static_cast<std::uint32_t>(options.subpixel_level);
   PBVR_TRY(ensure_image_buffers(w, h, l, options.repetitions));
 
-  gpu::RenderParams p{};
-  set3(p.eye, camera.eye);
-  set3(p.forward, camera.forward());
-  set3(p.right, camera.right());
-  set3(p.up, camera.true_up());
-  p.tan_half_fovy = static_cast<float>(std::tan(0.5 * camera.fovy_degrees * 3.14159265358979323846 / 180.0));
-  p.half_height = static_cast<float>(0.5 * camera.ortho_height);
-  p.aspect = static_cast<float>(static_cast<double>(w) / h);
-  p.orthographic = camera.projection == core::Projection::orthographic ? 1u : 0u;
-  p.width = w;
-  p.height = h;
-  p.subpixel = l;
-  p.repetitions = static_cast<std::uint32_t>(options.repetitions);
-  p.dt = static_cast<float>(options.dt);
-  p.radius_cap = static_cast<float>(options.radius_cap_pixels * l);
-  p.near_depth = p.orthographic ? 0.0f : static_cast<float>(1e-6 * camera.view_depth(camera.target));
-  p.line_radius = static_cast<float>(options.line_radius);
-  p.line_radius_px = static_cast<float>(options.line_radius_pixels);
-  p.table_lo = static_cast<float>(table_info_.lo);
-  p.table_hi = static_cast<float>(table_info_.hi);
-  p.table_size = static_cast<std::uint32_t>(table_info_.entries.size());
-  p.seed = options.seed;
-  p.node_count = static_cast<std::uint32_t>(node_count_);
-  p.reps_per_pass = reps_per_pass_;
-  p.shading = options.shading ? 1u : 0u;
-  set3(p.background, options.background);
-  p.sample_count = w * l * h * l;
+  const gpu::RenderParams p = core::render_params(camera, table_info_, options, node_count_, reps_per_pass_);
   std::memcpy(params_.mapped, &p, sizeof p);
   std::memset(counters_.mapped, 0, sizeof(gpu::RenderCounters));
   const double upload_s = seconds_since(started);

@@ -11,6 +11,7 @@
 #include "core/camera.h"
 #include "core/image.h"
 #include "core/node_particles.h"
+#include "core/render_params.h"
 #include "core/transfer_function.h"
 #include "vk/buffer.h"
 #include "vk/commands.h"
@@ -19,16 +20,7 @@
 
 namespace pbvr::vk {
 
-struct RenderOptions {
-  int repetitions = 16;       // R
-  int subpixel_level = 1;     // L
-  std::uint32_t seed = 0;
-  double dt = 0.0;            // > 0
-  glm::dvec3 background{0.0};
-  bool shading = false;       // Lambert shading from node gradients (needs them in the mesh data)
-  double radius_cap_pixels = 64.0;
-  double line_radius = 0.0;         // world radius of rod particles; 0: line_radius_pixels
-  double line_radius_pixels = 1.0;
+struct RenderOptions : core::ParticleSettings {
   // Called after each pass with (repetitions done, R).
   std::function<void(int, int)> progress;
   // Submit clear, splat and accumulate separately and time each on the host (benchmarks; it

@@ -25,37 +25,6 @@ using namespace pbvr;
 using Clock = std::chrono::steady_clock;
 double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
-// What the renderer's params would be; the baseline splats with exactly these.
-gpu::RenderParams params_for(const core::Camera& c, const core::TransferTable& table, const vk::RenderOptions& o, std::uint32_t nodes) {
-  gpu::RenderParams p{};
-  auto set3 = [](float* out, const glm::dvec3& v) {
-    out[0] = static_cast<float>(v.x);
-    out[1] = static_cast<float>(v.y);
-    out[2] = static_cast<float>(v.z);
-  };
-  set3(p.eye, c.eye);
-  set3(p.forward, c.forward());
-  set3(p.right, c.right());
-  set3(p.up, c.true_up());
-  p.tan_half_fovy = static_cast<float>(std::tan(0.5 * c.fovy_degrees * 3.14159265358979323846 / 180.0));
-  p.half_height = static_cast<float>(0.5 * c.ortho_height);
-  p.aspect = static_cast<float>(static_cast<double>(c.width) / c.height);
-  p.width = static_cast<std::uint32_t>(c.width);
-  p.height = static_cast<std::uint32_t>(c.height);
-  p.subpixel = static_cast<std::uint32_t>(o.subpixel_level);
-  p.repetitions = static_cast<std::uint32_t>(o.repetitions);
-  p.dt = static_cast<float>(o.dt);
-  p.radius_cap = static_cast<float>(o.radius_cap_pixels * o.subpixel_level);
-  p.near_depth = static_cast<float>(1e-6 * c.view_depth(c.target));
-  p.table_lo = static_cast<float>(table.lo);
-  p.table_hi = static_cast<float>(table.hi);
-  p.table_size = static_cast<std::uint32_t>(table.entries.size());
-  p.seed = o.seed;
-  p.node_count = nodes;
-  p.sample_count = p.width * p.subpixel * p.height * p.subpixel;
-  return p;
-}
-
 nlohmann::json run_scene(vk::Device& device, const std::string& name, core::Mesh mesh, const std::string& field, bool quick) {
   std::cerr << name << ":\n";
   {
@@ -124,7 +93,7 @@ nlohmann::json run_scene(vk::Device& device, const std::string& name, core::Mesh
     (void)(*renderer)->set_transfer_function(table_a);
     (void)(*renderer)->render(camera, o, &stats);
     (void)(*renderer)->render(camera, o, &stats);
-    const gpu::RenderParams params = params_for(camera, table_a, o, static_cast<std::uint32_t>(particles->nodes.size()));
+    const gpu::RenderParams params = core::render_params(camera, table_a, o, particles->nodes.size(), 16);
     const core::NodeKernel kernel(*particles, table_a.entries, params);
     std::vector<std::atomic<std::uint64_t>> samples(std::size_t{params.sample_count} * 16);
     const bench::Timing cpu = bench::time_runs(1, 3, [&] {

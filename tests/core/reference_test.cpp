@@ -64,6 +64,18 @@ Camera looking_down(double x0, double x1, double y0, double y1, double z_eye, in
   return c;
 }
 
+// One orthographic pixel whose ray runs along +x at y = 0.2, z = 0.1.
+Camera ray_along_x() {
+  Camera c;
+  c.projection = Projection::orthographic;
+  c.eye = {-1, 0.2, 0.1};
+  c.target = {0, 0.2, 0.1};
+  c.up = {0, 0, 1};
+  c.ortho_height = 1e-3;
+  c.width = c.height = 1;
+  return c;
+}
+
 class Slab : public ::testing::TestWithParam<BoxCells> {};
 
 // Homogeneous slab of thickness L: I = c (1 - exp(-sigma L)), sigma = -ln(1 - alpha) / dt,
@@ -158,13 +170,7 @@ INSTANTIATE_TEST_SUITE_P(Reference, Slab, ::testing::Values(BoxCells::hexahedra,
 TEST(Reference, LinearRampThroughOneTet) {
   const Mesh m = test::single_cell(CellType::tetra, {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}});
   const double a = 0.8, dt = 0.1, X = 0.7;
-  Camera cam;
-  cam.projection = Projection::orthographic;
-  cam.eye = {-1, 0.2, 0.1};
-  cam.target = {0, 0.2, 0.1};
-  cam.up = {0, 0, 1};
-  cam.ortho_height = 1e-3;
-  cam.width = cam.height = 1;
+  const Camera cam = ray_along_x();
   const Image img = render(m, node_function(m, [](const dvec3& p) { return p.x; }), ramp_tf({0.2, 0.6, 1.0}, 0.0, a), cam, dt);
   const double tau = ((1 - a * X) * std::log(1 - a * X) / a + X) / dt;
   EXPECT_NEAR(img.pixel(0, 0).a, 1 - std::exp(-tau), kTol);
@@ -178,13 +184,7 @@ TEST(Reference, ColourRampAgreesWithQuadrature) {
   tf.colors = {{0.0, {0, 0, 1}}, {0.3, {1, 0, 0}}, {1.0, {1, 1, 0}}};
   tf.opacity = {{0.0, 0.1, 0.5, 0.0}, {0.5, 0.9, 0.5, 0.0}, {1.0, 0.2, 0.5, 0.0}};
   const double dt = 0.2;
-  Camera cam;
-  cam.projection = Projection::orthographic;
-  cam.eye = {-1, 0.2, 0.1};
-  cam.target = {0, 0.2, 0.1};
-  cam.up = {0, 0, 1};
-  cam.ortho_height = 1e-3;
-  cam.width = cam.height = 1;
+  const Camera cam = ray_along_x();
   const Image img = render(m, node_function(m, [](const dvec3& p) { return p.x; }), tf, cam, dt);
   const int n = 200000;
   const double X = 0.7, h = X / n;

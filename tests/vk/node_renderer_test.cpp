@@ -147,26 +147,7 @@ TEST_F(NodeRenderer, AgreesWithItsCpuTwin) {
   const int reps = 4;
   const core::Image gpu = *(*r)->render(s.camera, options(s, reps));
   // CPU: the same params the renderer builds (core::NodeKernel reads RenderParams).
-  gpu::RenderParams p{};
-  const core::Camera& c = s.camera;
-  const glm::dvec3 f = c.forward(), rt = c.right(), up = c.true_up();
-  for (int k = 0; k < 3; ++k) {
-    p.eye[k] = static_cast<float>(c.eye[k]);
-    p.forward[k] = static_cast<float>(f[k]);
-    p.right[k] = static_cast<float>(rt[k]);
-    p.up[k] = static_cast<float>(up[k]);
-  }
-  p.tan_half_fovy = static_cast<float>(std::tan(0.5 * c.fovy_degrees * M_PI / 180));
-  p.aspect = 1.0f;
-  p.width = p.height = 64;
-  p.subpixel = 1;
-  p.dt = static_cast<float>(s.dt);
-  p.radius_cap = 64;
-  p.near_depth = static_cast<float>(1e-6 * c.view_depth(c.target));
-  p.table_lo = static_cast<float>(table.lo);
-  p.table_hi = static_cast<float>(table.hi);
-  p.table_size = static_cast<std::uint32_t>(table.entries.size());
-  p.sample_count = 64 * 64;
+  const gpu::RenderParams p = core::render_params(s.camera, table, options(s, reps), particles->nodes.size(), reps);
   const core::NodeKernel kernel(*particles, table.entries, p);
   std::vector<double> alpha(64 * 64, 0.0);
   std::vector<std::atomic<std::uint64_t>> samples(64 * 64);

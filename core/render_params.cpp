@@ -1,0 +1,48 @@
+#include "core/render_params.h"
+
+#include <cmath>
+
+namespace pbvr::core {
+
+namespace {
+void set3(float* out, const glm::dvec3& v) {
+  out[0] = static_cast<float>(v.x);
+  out[1] = static_cast<float>(v.y);
+  out[2] = static_cast<float>(v.z);
+}
+}  // namespace
+
+gpu::RenderParams render_params(const Camera& camera, const TransferTable& table, const ParticleSettings& s,
+                                std::uint64_t node_count, std::uint32_t reps_per_pass) {
+  gpu::RenderParams p{};
+  set3(p.eye, camera.eye);
+  set3(p.forward, camera.forward());
+  set3(p.right, camera.right());
+  set3(p.up, camera.true_up());
+  p.tan_half_fovy = static_cast<float>(std::tan(0.5 * camera.fovy_degrees * 3.14159265358979323846 / 180.0));
+  p.half_height = static_cast<float>(0.5 * camera.ortho_height);
+  p.aspect = static_cast<float>(static_cast<double>(camera.width) / camera.height);
+  p.orthographic = camera.projection == Projection::orthographic ? 1u : 0u;
+  p.width = static_cast<std::uint32_t>(camera.width);
+  p.height = static_cast<std::uint32_t>(camera.height);
+  p.subpixel = static_cast<std::uint32_t>(s.subpixel_level);
+  p.repetitions = static_cast<std::uint32_t>(s.repetitions);
+  p.dt = static_cast<float>(s.dt);
+  p.radius_cap = static_cast<float>(s.radius_cap_pixels * s.subpixel_level);
+  // Perspective: a near plane a millionth of the way to the target keeps depths positive.
+  p.near_depth = p.orthographic ? 0.0f : static_cast<float>(1e-6 * camera.view_depth(camera.target));
+  p.line_radius = static_cast<float>(s.line_radius);
+  p.line_radius_px = static_cast<float>(s.line_radius_pixels);
+  p.table_lo = static_cast<float>(table.lo);
+  p.table_hi = static_cast<float>(table.hi);
+  p.table_size = static_cast<std::uint32_t>(table.entries.size());
+  p.seed = s.seed;
+  p.node_count = static_cast<std::uint32_t>(node_count);
+  p.reps_per_pass = reps_per_pass;
+  p.shading = s.shading ? 1u : 0u;
+  set3(p.background, s.background);
+  p.sample_count = p.width * p.subpixel * p.height * p.subpixel;
+  return p;
+}
+
+}  // namespace pbvr::core

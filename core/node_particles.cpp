@@ -55,6 +55,27 @@ void build_alias_table(std::span<const double> weights, std::span<gpu::CornerRec
   for (std::uint32_t j : small) entries[j] = {entries[j].cell_corner, 1.0f, j};
 }
 
+Status set_node_scalars(NodeParticles& particles, const ScalarField& scalar) {
+  if (scalar.association != Association::node) {
+    return error(Code::invalid_argument, "node particles need a node field; the selected field is a cell field (use the cell mode)");
+  }
+  if (scalar.values.size() != particles.nodes.size()) {
+    return error(Code::invalid_argument, cat("scalar has ", scalar.values.size(), " values, the mesh has ", particles.nodes.size(), " nodes"));
+  }
+  particles.nonfinite_scalar = 0;
+  particles.without_particle = 0;
+  for (std::size_t i = 0; i < particles.nodes.size(); ++i) {
+    gpu::NodeRecord& r = particles.nodes[i];
+    const double s = scalar.values[i];
+    const bool finite = std::isfinite(s);
+    r.scalar = finite ? static_cast<float>(s) : 0.0f;
+    r.dimension = finite ? particles.topology_dimension[i] : 0u;
+    if (!finite) ++particles.nonfinite_scalar;
+    if (r.dimension == 0) ++particles.without_particle;
+  }
+  return Status::success();
+}
+
 Result<NodeParticles> build_node_particles(const MeshView& mesh, const ScalarField& scalar, NodeVolume density,
                                            bool gradients) {
   if (scalar.association != Association::node) {
@@ -99,6 +120,7 @@ Result<NodeParticles> build_node_particles(const MeshView& mesh, const ScalarFie
     }
   }
   out.nodes.resize(mesh.node_count);
+  out.topology_dimension.resize(mesh.node_count);
   std::uint32_t offset = 0;
   for (std::int64_t i = 0; i < mesh.node_count; ++i) {
     const glm::dvec3 x = mesh.point(i);
@@ -106,17 +128,13 @@ Result<NodeParticles> build_node_particles(const MeshView& mesh, const ScalarFie
     r.x = static_cast<float>(x.x);
     r.y = static_cast<float>(x.y);
     r.z = static_cast<float>(x.z);
-    const double s = scalar.values[i];
-    r.scalar = std::isfinite(s) ? static_cast<float>(s) : 0.0f;
     const double measure = density == NodeVolume::claim ? claim[i] : dual[i];
-    const bool finite = std::isfinite(s);
-    if (!finite) ++out.nonfinite_scalar;
-    r.dimension = finite && count[i] > 0 && measure > 0.0 ? node_dim[i] : 0u;
+    out.topology_dimension[i] = count[i] > 0 && measure > 0.0 ? node_dim[i] : 0u;
+    r.dimension = out.topology_dimension[i];
     r.measure = static_cast<float>(measure);
     r.corner_begin = offset;
     r.corner_count = r.dimension > 0 ? count[i] : 0u;
     offset += r.corner_count;
-    if (r.dimension == 0) ++out.without_particle;
   }
   // Each node's shares of its cells with weights V_E / k_E, then its alias table.
   out.corners.resize(offset);
@@ -143,6 +161,7 @@ Result<NodeParticles> build_node_particles(const MeshView& mesh, const ScalarFie
     build_alias_table(std::span(weights).subspan(r.corner_begin, r.corner_count),
                       std::span(out.corners).subspan(r.corner_begin, r.corner_count));
   }
+  PBVR_TRY(set_node_scalars(out, scalar));
   if (gradients) {
     // Volume-weighted mean of the gradients of the node's cells, normalised (for shading only).
     std::vector<glm::dvec3> sum(mesh.node_count, glm::dvec3(0.0));

@@ -31,6 +31,7 @@ struct NodeParticles {
   std::vector<gpu::CellRecord> cells;
   std::vector<std::uint32_t> connectivity;
   std::vector<glm::vec4> gradients;  // unit scalar gradient per node, when asked for (shading)
+  std::vector<std::uint8_t> topology_dimension;  // per node, before its scalar is looked at
   std::int64_t without_particle = 0;
   std::int64_t nonfinite_scalar = 0;
 };
@@ -40,5 +41,9 @@ void build_alias_table(std::span<const double> weights, std::span<gpu::CornerRec
 
 Result<NodeParticles> build_node_particles(const MeshView& mesh, const ScalarField& scalar, NodeVolume density,
                                            bool gradients);
+
+// A new time step's scalar on the same mesh: O(nodes), no pass over the cells (the in-situ path
+// when only fields change). Gradients, if any, are not updated.
+Status set_node_scalars(NodeParticles& particles, const ScalarField& scalar);
 
 }  // namespace pbvr::core

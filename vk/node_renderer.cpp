@@ -57,6 +57,13 @@ core::Result<std::unique_ptr<NodeRenderer>> NodeRenderer::create(Device& device,
   return r;
 }
 
+core::Status NodeRenderer::update_nodes(const core::NodeParticles& particles) {
+  if (particles.nodes.size() != node_count_) {
+    return error(Code::invalid_argument, cat("update with ", particles.nodes.size(), " nodes, the renderer has ", node_count_));
+  }
+  return upload(device_, nodes_, as_bytes(particles.nodes));
+}
+
 core::Status NodeRenderer::set_transfer_function(const core::TransferTable& table) {
   if (table.entries.size() < 2) return error(Code::invalid_argument, "transfer-function table needs at least 2 entries");
   const VkDeviceSize bytes = table.entries.size() * sizeof(glm::vec4);

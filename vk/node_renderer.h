@@ -42,6 +42,9 @@ class NodeRenderer {
   // Uploads the mesh data; `device` must outlive the renderer.
   static core::Result<std::unique_ptr<NodeRenderer>> create(Device& device, const core::NodeParticles& particles);
 
+  // A new time step on the same mesh: only the node records (scalars) go to the device.
+  core::Status update_nodes(const core::NodeParticles& particles);
+
   // The TF change: only the table goes to the device.
   core::Status set_transfer_function(const core::TransferTable& table);
 

@@ -135,6 +135,24 @@ TEST_F(NodeRenderer, DeterministicAndTheTfChangeMatchesAFreshRender) {
   EXPECT_NE(r->render(s.camera, seeded)->rgba, changed.rgba);
 }
 
+// A new time step on the same mesh (the in-situ path): new scalars through set_node_scalars and
+// update_nodes give the image a fresh setup with those scalars gives.
+TEST_F(NodeRenderer, FieldsOnlyStepMatchesAFreshSetup) {
+  Scene s(8, 64);
+  auto particles = core::build_node_particles(s.mesh.view(), s.scalar, core::NodeVolume::dual, false);
+  auto r = vk::NodeRenderer::create(device(), *particles);
+  ASSERT_TRUE((*r)->set_transfer_function(core::tabulate(s.tf)).ok());
+  ASSERT_TRUE((*r)->render(s.camera, options(s, 4)).ok());
+  for (double& v : s.scalar.values) v = 1.0 - v;
+  s.scalar.values[3] = NAN;
+  ASSERT_TRUE(core::set_node_scalars(*particles, s.scalar).ok());
+  EXPECT_EQ(particles->nonfinite_scalar, 1);
+  ASSERT_TRUE((*r)->update_nodes(*particles).ok());
+  const core::Image stepped = *(*r)->render(s.camera, options(s, 4));
+  auto fresh = renderer(s);
+  EXPECT_EQ(stepped.rgba, fresh->render(s.camera, options(s, 4))->rgba);
+}
+
 // The device and the C++ compile of the same shared sources agree: same particles, same
 // samples; only samples whose coverage test sits within float round-off of the boundary may
 // differ (transcendentals differ by ulps between the two).

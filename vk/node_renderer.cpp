@@ -114,7 +114,7 @@ core::Result<core::Image> NodeRenderer::render(const core::Camera& camera, const
   const auto l = static_cast<std::uint32_t>(options.subpixel_level);
   PBVR_TRY(ensure_image_buffers(w, h, l, options.repetitions));
 
-  const gpu::RenderParams p = core::render_params(camera, table_info_, options, node_count_, reps_per_pass_);
+  gpu::RenderParams p = core::render_params(camera, table_info_, options, node_count_, reps_per_pass_);
   std::memcpy(params_.mapped, &p, sizeof p);
   std::memset(counters_.mapped, 0, sizeof(gpu::RenderCounters));
   const double upload_s = seconds_since(started);
@@ -171,6 +171,12 @@ core::Result<core::Image> NodeRenderer::render(const core::Camera& camera, const
     done += static_cast<int>(k);
     ++passes;
     if (options.progress) options.progress(done, options.repetitions);
+    if (options.time_budget_s > 0.0 && seconds_since(projection_started) > options.time_budget_s) break;
+  }
+  if (done < options.repetitions) {
+    // The resolve averages over the repetitions done.
+    p.repetitions = static_cast<std::uint32_t>(done);
+    std::memcpy(params_.mapped, &p, sizeof p);
   }
   const Buffer* resolve_buffers[] = {&params_, &sums_, &rgba_, &depth_};
   PBVR_TRY(submit_and_wait(device_, [&](VkCommandBuffer cmd) {
@@ -193,6 +199,7 @@ core::Result<core::Image> NodeRenderer::render(const core::Camera& camera, const
     stats->skipped_alpha = counters.skipped_alpha;
     stats->passes = passes;
     stats->reps_per_pass = static_cast<int>(reps_per_pass_);
+    stats->repetitions = done;
     stats->upload_s = upload_s;
     stats->projection_s = projection_s;
     stats->readback_s = seconds_since(readback_started);

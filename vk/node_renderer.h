@@ -26,12 +26,16 @@ struct RenderOptions : core::ParticleSettings {
   // Submit clear, splat and accumulate separately and time each on the host (benchmarks; it
   // adds a submission per phase).
   bool profile_phases = false;
+  // Stop adding passes once this many seconds of projection are spent (0: no limit); the image
+  // is then the average of the repetitions done (RenderStats::repetitions).
+  double time_budget_s = 0.0;
 };
 
 struct RenderStats {
   std::uint64_t drawn = 0, capped = 0, culled = 0, skipped_alpha = 0;
   int passes = 0;
   int reps_per_pass = 0;
+  int repetitions = 0;  // done: R, or fewer when the time budget ran out
   double upload_s = 0.0, projection_s = 0.0, readback_s = 0.0;
   double clear_s = 0.0, splat_s = 0.0, accumulate_s = 0.0;  // with profile_phases
   double device_projection_s = 0.0;  // GPU timestamps around all passes; 0 without timestamps

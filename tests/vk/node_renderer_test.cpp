@@ -294,6 +294,20 @@ TEST_F(NodeRenderer, SurfaceAndLineCells) {
   EXPECT_GT(rod, 0.5);
 }
 
+// A time budget stops after the pass that spends it; the image averages the repetitions done.
+TEST_F(NodeRenderer, TimeBudgetStopsEarly) {
+  Scene s(8, 256);
+  auto r = renderer(s);
+  vk::RenderOptions o = options(s, 4096);
+  o.time_budget_s = 1e-9;
+  vk::RenderStats stats;
+  const core::Image img = *r->render(s.camera, o, &stats);
+  EXPECT_EQ(stats.repetitions, stats.reps_per_pass);
+  EXPECT_LT(stats.repetitions, 4096);
+  vk::RenderOptions same = options(s, stats.repetitions);
+  EXPECT_EQ(img.rgba, r->render(s.camera, same)->rgba);
+}
+
 TEST_F(NodeRenderer, BadOptionsAreErrors) {
   const Scene s(2, 16);
   auto r = renderer(s);

@@ -6,6 +6,7 @@ add_library(pbvr_vk STATIC
   buffer.cpp
   commands.cpp
   pipeline.cpp
+  projector.cpp
   node_renderer.cpp)
 pbvr_target(pbvr_vk)
 set_target_properties(pbvr_vk PROPERTIES POSITION_INDEPENDENT_CODE ON)

@@ -1,0 +1,189 @@
+#include "vk/projector.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cstring>
+#include <vector>
+
+#include "pbvr_shaders/embedded.h"
+#include "shaders/shared/limits.h"
+
+namespace pbvr::vk {
+
+namespace {
+
+using core::Code;
+using core::cat;
+using core::error;
+
+// Sample buffers of one pass are capped at this many bytes (and the device's storage range).
+constexpr std::uint64_t kSampleBudget = std::uint64_t{64} << 20;
+
+double seconds_since(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+}  // namespace
+
+std::pair<std::uint32_t, std::uint32_t> grid_for(std::uint64_t groups, std::uint32_t max_x) {
+  if (groups <= max_x) return {static_cast<std::uint32_t>(std::max<std::uint64_t>(groups, 1)), 1};
+  return {max_x, static_cast<std::uint32_t>((groups + max_x - 1) / max_x)};
+}
+
+void dispatch_items(const Device& device, VkCommandBuffer cmd, const ComputePipeline& pipeline,
+                    std::span<const Buffer* const> buffers, gpu::PassConstants pass, std::uint64_t items) {
+  const std::uint64_t per_dispatch = std::uint64_t{device.caps.max_workgroup_count[0]} * PBVR_WORKGROUP_SIZE;
+  for (std::uint64_t first = 0; first < items; first += per_dispatch) {
+    pass.item_offset = static_cast<std::uint32_t>(first);
+    pass.item_count = static_cast<std::uint32_t>(std::min(per_dispatch, items - first));
+    pipeline.dispatch(device, cmd, buffers, &pass, sizeof pass, groups_for(pass.item_count, PBVR_WORKGROUP_SIZE));
+  }
+}
+
+core::Result<std::unique_ptr<Projector>> Projector::create(Device& device) {
+  std::unique_ptr<Projector> p(new Projector(device));
+  PBVR_ASSIGN_OR_RETURN(p->accumulate_, create_compute_pipeline(device, shaders::accumulate, 4, sizeof(gpu::PassConstants)));
+  PBVR_ASSIGN_OR_RETURN(p->resolve_, create_compute_pipeline(device, shaders::resolve, 4, 0));
+  PBVR_ASSIGN_OR_RETURN(p->params_, create_buffer(device, sizeof(gpu::RenderParams), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, MemoryUse::upload));
+  PBVR_ASSIGN_OR_RETURN(p->counters_, create_buffer(device, sizeof(gpu::RenderCounters), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, MemoryUse::readback));
+  p->timestamps_ = std::make_unique<Timestamps>(device, 2);
+  return p;
+}
+
+core::Status Projector::set_table(const core::TransferTable& table) {
+  if (table.entries.size() < 2) return error(Code::invalid_argument, "transfer-function table needs at least 2 entries");
+  const VkDeviceSize bytes = table.entries.size() * sizeof(glm::vec4);
+  if (table_.bytes != bytes) {
+    PBVR_ASSIGN_OR_RETURN(table_, create_buffer(device_, bytes, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, MemoryUse::device));
+  }
+  PBVR_TRY(upload(device_, table_, std::as_bytes(std::span(table.entries))));
+  table_info_ = table;
+  has_table_ = true;
+  last_upload_bytes_ = bytes;
+  return core::Status::success();
+}
+
+core::Result<std::uint32_t> Projector::prepare(const core::Camera& camera, const RenderOptions& options) {
+  PBVR_TRY(camera.validate());
+  if (!has_table_) return error(Code::invalid_argument, "no transfer function set");
+  if (!(options.dt > 0.0)) return error(Code::invalid_argument, cat("dt must be positive, got ", options.dt));
+  if (options.repetitions < 1) return error(Code::invalid_argument, cat("repetitions must be >= 1, got ", options.repetitions));
+  if (options.subpixel_level < 1 || options.subpixel_level > 8) {
+    return error(Code::invalid_argument, cat("subpixel level must be in [1, 8], got ", options.subpixel_level));
+  }
+  const auto width = static_cast<std::uint32_t>(camera.width), height = static_cast<std::uint32_t>(camera.height);
+  const auto subpixel = static_cast<std::uint32_t>(options.subpixel_level);
+  const std::uint64_t sample_bytes = std::uint64_t{width} * subpixel * height * subpixel * 8;
+  const std::uint64_t budget = std::min<std::uint64_t>(kSampleBudget, device_.caps.max_storage_buffer_range);
+  if (sample_bytes > budget) {
+    return error(Code::unsupported, cat("one repetition of ", width, "x", height, " at subpixel level ", subpixel, " needs ",
+                                        sample_bytes >> 20, " MiB of samples, more than the ", budget >> 20, " MiB pbvr uses per pass"));
+  }
+  const auto k = static_cast<std::uint32_t>(std::clamp<std::uint64_t>(budget / sample_bytes, 1, static_cast<std::uint64_t>(options.repetitions)));
+  if (width != image_w_ || height != image_h_ || subpixel != image_l_ || k > reps_per_pass_) {
+    const std::uint64_t pixels = std::uint64_t{width} * height;
+    PBVR_ASSIGN_OR_RETURN(samples_, create_buffer(device_, sample_bytes * k, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, MemoryUse::device));
+    PBVR_ASSIGN_OR_RETURN(sums_, create_buffer(device_, pixels * 32, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, MemoryUse::device));
+    PBVR_ASSIGN_OR_RETURN(rgba_, create_buffer(device_, pixels * 16, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, MemoryUse::readback));
+    PBVR_ASSIGN_OR_RETURN(depth_, create_buffer(device_, pixels * 4, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, MemoryUse::readback));
+    image_w_ = width;
+    image_h_ = height;
+    image_l_ = subpixel;
+    reps_per_pass_ = k;
+  }
+  return reps_per_pass_;
+}
+
+core::Result<core::Image> Projector::run(const core::Camera& camera, const RenderOptions& options, gpu::RenderParams p,
+                                         const SplatRecorder& splat, RenderStats* stats) {
+  const auto started = std::chrono::steady_clock::now();
+  std::memcpy(params_.mapped, &p, sizeof p);
+  std::memset(counters_.mapped, 0, sizeof(gpu::RenderCounters));
+  const double upload_s = seconds_since(started);
+
+  const auto projection_started = std::chrono::steady_clock::now();
+  const std::uint64_t pixels = std::uint64_t{p.width} * p.height;
+  const auto [pgx, pgy] = grid_for(groups_for(pixels, PBVR_WORKGROUP_SIZE), device_.caps.max_workgroup_count[0]);
+  const Buffer* accumulate_buffers[] = {&params_, &table_, &samples_, &sums_};
+  int done = 0, passes = 0;
+  double clear_s = 0.0, splat_s = 0.0, accumulate_s = 0.0;
+  // One submission per pass keeps each command buffer short and lets progress be reported;
+  // with profile_phases each phase is its own submission, timed.
+  std::vector<std::function<void(VkCommandBuffer)>> phases;
+  auto submit = [&](double* elapsed) -> core::Status {
+    const auto t = std::chrono::steady_clock::now();
+    PBVR_TRY(submit_and_wait(device_, [&](VkCommandBuffer cmd) {
+      for (const auto& phase : phases) phase(cmd);
+    }));
+    if (elapsed != nullptr) *elapsed += seconds_since(t);
+    phases.clear();
+    return core::Status::success();
+  };
+  while (done < options.repetitions) {
+    const auto k = static_cast<std::uint32_t>(std::min<int>(static_cast<int>(reps_per_pass_), options.repetitions - done));
+    const bool first = done == 0;
+    const gpu::PassConstants pass{static_cast<std::uint32_t>(done), k, 0, 0};
+    phases.push_back([&, first, k](VkCommandBuffer cmd) {
+      if (first) {
+        timestamps_->reset(cmd);
+        timestamps_->write(cmd, 0);
+        vkCmdFillBuffer(cmd, sums_.handle, 0, VK_WHOLE_SIZE, 0);
+      }
+      vkCmdFillBuffer(cmd, samples_.handle, 0, std::uint64_t{p.sample_count} * 8 * k, 0xFFFFFFFFu);
+      compute_barrier(cmd);
+    });
+    if (options.profile_phases) PBVR_TRY(submit(&clear_s));
+    phases.push_back([&, pass](VkCommandBuffer cmd) {
+      splat(cmd, pass);
+      compute_barrier(cmd);
+    });
+    if (options.profile_phases) PBVR_TRY(submit(&splat_s));
+    phases.push_back([&, pass](VkCommandBuffer cmd) {
+      accumulate_.dispatch(device_, cmd, accumulate_buffers, &pass, sizeof pass, pgx, pgy);
+      compute_barrier(cmd);
+    });
+    PBVR_TRY(submit(options.profile_phases ? &accumulate_s : nullptr));
+    done += static_cast<int>(k);
+    ++passes;
+    if (options.progress) options.progress(done, options.repetitions);
+    if (options.time_budget_s > 0.0 && seconds_since(projection_started) > options.time_budget_s) break;
+  }
+  if (done < options.repetitions) {
+    // The resolve averages over the repetitions done.
+    p.repetitions = static_cast<std::uint32_t>(done);
+    std::memcpy(params_.mapped, &p, sizeof p);
+  }
+  const Buffer* resolve_buffers[] = {&params_, &sums_, &rgba_, &depth_};
+  PBVR_TRY(submit_and_wait(device_, [&](VkCommandBuffer cmd) {
+    resolve_.dispatch(device_, cmd, resolve_buffers, nullptr, 0, pgx, pgy);
+    compute_barrier(cmd);
+    timestamps_->write(cmd, 1);
+  }));
+  const double projection_s = seconds_since(projection_started);
+
+  const auto readback_started = std::chrono::steady_clock::now();
+  core::Image image = core::Image::make(camera.width, camera.height, true);
+  PBVR_TRY(download(device_, rgba_, std::as_writable_bytes(std::span(image.rgba))));
+  PBVR_TRY(download(device_, depth_, std::as_writable_bytes(std::span(image.depth))));
+  gpu::RenderCounters counters{};
+  std::memcpy(&counters, counters_.mapped, sizeof counters);
+  if (stats != nullptr) {
+    stats->drawn = counters.drawn;
+    stats->capped = counters.capped;
+    stats->culled = counters.culled;
+    stats->skipped_alpha = counters.skipped_alpha;
+    stats->passes = passes;
+    stats->reps_per_pass = static_cast<int>(reps_per_pass_);
+    stats->repetitions = done;
+    stats->upload_s = upload_s;
+    stats->projection_s = projection_s;
+    stats->readback_s = seconds_since(readback_started);
+    stats->clear_s = clear_s;
+    stats->splat_s = splat_s;
+    stats->accumulate_s = accumulate_s;
+    stats->device_projection_s = timestamps_->seconds(0, 1);
+  }
+  return image;
+}
+
+}  // namespace pbvr::vk

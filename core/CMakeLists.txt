@@ -18,7 +18,9 @@ add_library(pbvr_core STATIC
   reference.cpp
   node_particles.cpp
   splat_cpu.cpp
+  cell_particles.cpp
   render_params.cpp
+  scene_setup.cpp
   io/parse.cpp
   io/codec.cpp
   io/cells.cpp

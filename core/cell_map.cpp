@@ -17,55 +17,8 @@ int shape_functions(CellType type, const glm::dvec3& pc, ShapeValues& n) {
 }
 
 void shape_derivatives(CellType type, const glm::dvec3& pc, std::array<glm::dvec3, kMaxCellNodes>& dn) {
-  const double r = pc.x, s = pc.y, t = pc.z;
-  switch (type) {
-    case CellType::line:
-      dn[0] = {-1, 0, 0};
-      dn[1] = {1, 0, 0};
-      return;
-    case CellType::triangle:
-      dn[0] = {-1, -1, 0};
-      dn[1] = {1, 0, 0};
-      dn[2] = {0, 1, 0};
-      return;
-    case CellType::quad:
-      dn[0] = {-(1 - s), -(1 - r), 0};
-      dn[1] = {1 - s, -r, 0};
-      dn[2] = {s, r, 0};
-      dn[3] = {-s, 1 - r, 0};
-      return;
-    case CellType::tetra:
-      dn[0] = {-1, -1, -1};
-      dn[1] = {1, 0, 0};
-      dn[2] = {0, 1, 0};
-      dn[3] = {0, 0, 1};
-      return;
-    case CellType::hexahedron:
-      dn[0] = {-(1 - s) * (1 - t), -(1 - r) * (1 - t), -(1 - r) * (1 - s)};
-      dn[1] = {(1 - s) * (1 - t), -r * (1 - t), -r * (1 - s)};
-      dn[2] = {s * (1 - t), r * (1 - t), -r * s};
-      dn[3] = {-s * (1 - t), (1 - r) * (1 - t), -(1 - r) * s};
-      dn[4] = {-(1 - s) * t, -(1 - r) * t, (1 - r) * (1 - s)};
-      dn[5] = {(1 - s) * t, -r * t, r * (1 - s)};
-      dn[6] = {s * t, r * t, r * s};
-      dn[7] = {-s * t, (1 - r) * t, (1 - r) * s};
-      return;
-    case CellType::wedge:
-      dn[0] = {-(1 - t), -(1 - t), -(1 - r - s)};
-      dn[1] = {1 - t, 0, -r};
-      dn[2] = {0, 1 - t, -s};
-      dn[3] = {-t, -t, 1 - r - s};
-      dn[4] = {t, 0, r};
-      dn[5] = {0, t, s};
-      return;
-    case CellType::pyramid:
-      dn[0] = {-(1 - s) * (1 - t), -(1 - r) * (1 - t), -(1 - r) * (1 - s)};
-      dn[1] = {(1 - s) * (1 - t), -r * (1 - t), -r * (1 - s)};
-      dn[2] = {s * (1 - t), r * (1 - t), -r * s};
-      dn[3] = {-s * (1 - t), (1 - r) * (1 - t), -(1 - r) * s};
-      dn[4] = {0, 0, 1};
-      return;
-  }
+  const auto g = method::f64::shape_derivatives(vtk_id(type), pc);
+  std::copy(std::begin(g.d), std::end(g.d), dn.begin());
 }
 
 glm::dvec3 map_to_world(CellType type, std::span<const glm::dvec3> p, const glm::dvec3& pc) {

@@ -11,7 +11,9 @@ using uint = std::uint32_t;
 static_assert(sizeof(NodeRecord) == 32);
 static_assert(sizeof(CornerRecord) == 12);
 static_assert(sizeof(CellRecord) == 8);
-static_assert(sizeof(RenderParams) == 36 * 4);
+static_assert(sizeof(RenderParams) == 40 * 4);
+static_assert(sizeof(CellParticleRecord) == 24);
+static_assert(sizeof(CellCount) == 16);
 static_assert(sizeof(PassConstants) == 16);
 static_assert(sizeof(RenderCounters) == 16);
 

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <bit>
 #include <cmath>
+#include <span>
 
 #include <glm/common.hpp>
 #include <glm/geometric.hpp>
@@ -14,6 +15,7 @@ namespace pbvr::core {
 namespace kernel {
 
 using namespace method::f32;  // pbvr_real, pbvr_vec3, the formulas, random and sampling
+using glm::cross;
 using glm::dot;
 using glm::mix;
 using glm::normalize;
@@ -23,22 +25,28 @@ using std::floor;
 using std::max;
 using std::min;
 using pbvr_vec4 = glm::vec4;
+using gpu::CellCount;
+using gpu::CellParticleRecord;
 using gpu::CellRecord;
 using gpu::CornerRecord;
 using gpu::NodeRecord;
 
-// The shared bodies become member functions; the accessors read the host copies of the
-// buffers the shader reads.
+// The shared bodies become member functions; the accessors read host copies of the buffers the
+// shaders read.
 struct Kernel {
-  const NodeParticles& mesh;
-  const std::vector<glm::vec4>& table;
+  std::span<const NodeRecord> nodes;
+  std::span<const CornerRecord> corners;
+  std::span<const CellRecord> node_cells;
+  std::span<const CellParticleRecord> cells;
+  std::span<const std::uint32_t> connectivity;
+  std::span<const glm::vec4> table;
   gpu::RenderParams params;
 
-  NodeRecord node_at(uint i) const { return mesh.nodes[i]; }
-  pbvr_vec3 node_xyz(uint i) const { return {mesh.nodes[i].x, mesh.nodes[i].y, mesh.nodes[i].z}; }
-  CornerRecord corner_at(uint c) const { return mesh.corners[c]; }
-  CellRecord cell_at(uint e) const { return mesh.cells[e]; }
-  uint connectivity_at(uint k) const { return mesh.connectivity[k]; }
+  NodeRecord node_at(uint i) const { return nodes[i]; }
+  pbvr_vec3 node_xyz(uint i) const { return {nodes[i].x, nodes[i].y, nodes[i].z}; }
+  CornerRecord corner_at(uint c) const { return corners[c]; }
+  CellRecord cell_at(uint e) const { return node_cells[e]; }
+  uint connectivity_at(uint k) const { return connectivity[k]; }
   pbvr_vec4 table_entry(uint i) const { return table[i]; }
 
 #define PBVR_SHARED
@@ -46,36 +54,34 @@ struct Kernel {
 #include "shaders/shared/table_body.h"
 #include "shaders/shared/node_particle_body.h"
 #include "shaders/shared/splat_body.h"
+#include "shaders/shared/cell_particle_body.h"
 #undef PBVR_SHARED
 #undef PBVR_CONST
 };
 
 }  // namespace kernel
 
-struct NodeKernel::Impl {
-  kernel::Kernel k;
-};
-
 NodeKernel::NodeKernel(const NodeParticles& mesh, const std::vector<glm::vec4>& table, const gpu::RenderParams& params)
-    : impl_(std::make_unique<Impl>(Impl{kernel::Kernel{mesh, table, params}})) {}
+    : k_(std::make_unique<kernel::Kernel>(
+          kernel::Kernel{mesh.nodes, mesh.corners, mesh.cells, {}, mesh.connectivity, table, params})) {}
 
 NodeKernel::~NodeKernel() = default;
 
 std::optional<Particle> NodeKernel::particle(std::uint32_t node, std::uint32_t repetition) const {
-  const gpu::NodeRecord n = impl_->k.node_at(node);
-  const auto p = impl_->k.place_node_particle(n, impl_->k.node_particle_size(n), node, repetition);
+  const gpu::NodeRecord n = k_->node_at(node);
+  const auto p = k_->place_node_particle(n, k_->node_particle_size(n), node, repetition);
   if (p.status != kernel::Kernel::kParticleDrawn) return std::nullopt;
   return Particle{p.center, p.radius};
 }
 
 bool NodeKernel::splat(const Particle& particle, std::uint32_t payload, std::atomic<std::uint64_t>* samples) const {
-  const auto f = impl_->k.footprint(particle.center, particle.radius);
+  const auto f = k_->footprint(particle.center, particle.radius);
   if (f.culled) return false;
   const std::uint64_t value = (std::uint64_t{std::bit_cast<std::uint32_t>(f.depth)} << 32) | payload;
-  const std::size_t row = std::size_t{impl_->k.params.width} * impl_->k.params.subpixel;
+  const std::size_t row = std::size_t{k_->params.width} * k_->params.subpixel;
   for (int y = f.y0; y <= f.y1; ++y) {
     for (int x = f.x0; x <= f.x1; ++x) {
-      if (!impl_->k.covers(f, x, y)) continue;
+      if (!k_->covers(f, x, y)) continue;
       std::atomic<std::uint64_t>& s = samples[static_cast<std::size_t>(y) * row + static_cast<std::size_t>(x)];
       std::uint64_t old = s.load(std::memory_order_relaxed);
       while (value < old && !s.compare_exchange_weak(old, value, std::memory_order_relaxed)) {
@@ -83,6 +89,24 @@ bool NodeKernel::splat(const Particle& particle, std::uint32_t payload, std::ato
     }
   }
   return true;
+}
+
+CellKernel::CellKernel(const CellParticles& mesh, const std::vector<glm::vec4>& table, const gpu::RenderParams& params)
+    : k_(std::make_unique<kernel::Kernel>(kernel::Kernel{mesh.nodes, {}, {}, mesh.cells, mesh.connectivity, table, params})) {}
+
+CellKernel::~CellKernel() = default;
+
+gpu::CellCount CellKernel::count(std::uint32_t cell) const { return k_->count_cell(k_->cells[cell]); }
+
+std::uint32_t CellKernel::particles(const gpu::CellCount& count, std::uint32_t cell, std::uint32_t repetition) const {
+  return k_->cell_particle_count(count, cell, repetition);
+}
+
+std::pair<glm::vec3, float> CellKernel::particle(const gpu::CellCount& count, std::uint32_t cell, std::uint32_t repetition,
+                                                 std::uint32_t index) const {
+  const auto& rec = k_->cells[cell];
+  const auto p = k_->cell_particle(k_->load_cell(rec), rec, count, cell, repetition, index);
+  return {p.center, p.scalar};
 }
 
 }  // namespace pbvr::core

@@ -1,18 +1,19 @@
-// The CPU twin of the node-particle pass: the same shared sources (shaders/shared/
-// table_body.h, node_particle_body.h, splat_body.h) compiled in float. It is the benchmark's
-// baseline (a plain multithreaded C++ splat loop over the same particles) and the second path
-// the device is checked against.
+// The CPU twins of the particle passes: the same shared sources (shaders/shared/*_body.h)
+// compiled in float. They are the benchmark's baseline (a plain multithreaded C++ splat loop over
+// the same particles) and the second path the device is checked against; the cell twin also lets
+// tests measure the samplers' statistics directly.
 #pragma once
 
 #include <atomic>
-#include <memory>
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <vector>
 
 #include <glm/vec3.hpp>
 #include <glm/vec4.hpp>
 
+#include "core/cell_particles.h"
 #include "core/gpu_records.h"
 #include "core/node_particles.h"
 
@@ -22,6 +23,10 @@ struct Particle {
   glm::vec3 center;
   float radius;
 };
+
+namespace kernel {
+struct Kernel;
+}
 
 class NodeKernel {
  public:
@@ -38,8 +43,26 @@ class NodeKernel {
   bool splat(const Particle& particle, std::uint32_t payload, std::atomic<std::uint64_t>* samples) const;
 
  private:
-  struct Impl;
-  std::unique_ptr<Impl> impl_;
+  std::unique_ptr<kernel::Kernel> k_;
+};
+
+class CellKernel {
+ public:
+  CellKernel(const CellParticles& mesh, const std::vector<glm::vec4>& table, const gpu::RenderParams& params);
+  ~CellKernel();
+  CellKernel(const CellKernel&) = delete;
+  CellKernel& operator=(const CellKernel&) = delete;
+
+  // cell_count.comp for one cell.
+  gpu::CellCount count(std::uint32_t cell) const;
+  // The number of particles and particle `index` of a cell in a repetition, as cell_splat.comp
+  // draws them (world position and the scalar there).
+  std::uint32_t particles(const gpu::CellCount& count, std::uint32_t cell, std::uint32_t repetition) const;
+  std::pair<glm::vec3, float> particle(const gpu::CellCount& count, std::uint32_t cell, std::uint32_t repetition,
+                                       std::uint32_t index) const;
+
+ private:
+  std::unique_ptr<kernel::Kernel> k_;
 };
 
 }  // namespace pbvr::core

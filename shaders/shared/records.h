@@ -30,6 +30,24 @@ struct CellRecord {
   uint first;  // first node in the connectivity
 };
 
+// One cell as the cell-particle passes read it (process 2).
+struct CellParticleRecord {
+  uint type;             // VTK id
+  uint first;            // first node in the connectivity
+  float volume;          // |V_E|
+  float jacobian_bound;  // bound of |det J| / proposal density over the parametric domain
+  float scalar;          // the cell's value, for cell fields
+  uint usable;           // 0: no particles (zero volume, non-finite scalar, not a solid)
+};
+
+// What the count pass finds for a cell under the current TF (radius-independent).
+struct CellCount {
+  float sigma_volume;    // integral of sigma(S(x)) over the cell
+  float sigma_max;       // max of sigma over the cell's scalar range
+  uint burn_in;          // Metropolis steps for a total-variation distance below 1e-3
+  uint pad;
+};
+
 // Everything a render pass needs besides buffers: camera, image, method parameters.
 struct RenderParams {
   float eye[3];
@@ -58,6 +76,10 @@ struct RenderParams {
   uint shading;            // 1: Lambert shading from the node gradients
   float background[3];
   uint sample_count;       // W L x H L: samples per repetition
+  float cell_radius;       // process 2: the particle radius (world), after the budget's scaling
+  uint sampler_kind;       // process 2: kSamplerUniform, kSamplerMetropolis, kSamplerRejection
+  uint cell_field;         // process 2: 1 when the scalar is per cell
+  uint max_per_cell;       // process 2: cap on particles of one cell in one repetition
 };
 
 // Per-dispatch values (push constants).

@@ -74,6 +74,61 @@ PBVR_SHARED ShapeWeights shape_weights(int type, pbvr_vec3 pc) {
   return w;
 }
 
+struct ShapeDerivatives {
+  pbvr_vec3 d[8];  // dN_k / d(r, s, t)
+};
+
+PBVR_SHARED ShapeDerivatives shape_derivatives(int type, pbvr_vec3 pc) {
+  ShapeDerivatives g;
+  const pbvr_real zero = pbvr_real(0.0);
+  const pbvr_real one = pbvr_real(1.0);
+  for (int k = 0; k < 8; ++k) g.d[k] = pbvr_vec3(zero, zero, zero);
+  const pbvr_real r = pc.x;
+  const pbvr_real s = pc.y;
+  const pbvr_real t = pc.z;
+  if (type == kLine) {
+    g.d[0] = pbvr_vec3(-one, zero, zero);
+    g.d[1] = pbvr_vec3(one, zero, zero);
+  } else if (type == kTriangle) {
+    g.d[0] = pbvr_vec3(-one, -one, zero);
+    g.d[1] = pbvr_vec3(one, zero, zero);
+    g.d[2] = pbvr_vec3(zero, one, zero);
+  } else if (type == kQuad) {
+    g.d[0] = pbvr_vec3(-(one - s), -(one - r), zero);
+    g.d[1] = pbvr_vec3(one - s, -r, zero);
+    g.d[2] = pbvr_vec3(s, r, zero);
+    g.d[3] = pbvr_vec3(-s, one - r, zero);
+  } else if (type == kTetra) {
+    g.d[0] = pbvr_vec3(-one, -one, -one);
+    g.d[1] = pbvr_vec3(one, zero, zero);
+    g.d[2] = pbvr_vec3(zero, one, zero);
+    g.d[3] = pbvr_vec3(zero, zero, one);
+  } else if (type == kHexahedron || type == kPyramid) {
+    // The pyramid's base functions are the hexahedron's bottom four; its apex function is t.
+    const pbvr_real tb = one - t;
+    g.d[0] = pbvr_vec3(-(one - s) * tb, -(one - r) * tb, -(one - r) * (one - s));
+    g.d[1] = pbvr_vec3((one - s) * tb, -r * tb, -r * (one - s));
+    g.d[2] = pbvr_vec3(s * tb, r * tb, -r * s);
+    g.d[3] = pbvr_vec3(-s * tb, (one - r) * tb, -(one - r) * s);
+    if (type == kPyramid) {
+      g.d[4] = pbvr_vec3(zero, zero, one);
+    } else {
+      g.d[4] = pbvr_vec3(-(one - s) * t, -(one - r) * t, (one - r) * (one - s));
+      g.d[5] = pbvr_vec3((one - s) * t, -r * t, r * (one - s));
+      g.d[6] = pbvr_vec3(s * t, r * t, r * s);
+      g.d[7] = pbvr_vec3(-s * t, (one - r) * t, (one - r) * s);
+    }
+  } else if (type == kWedge) {
+    g.d[0] = pbvr_vec3(-(one - t), -(one - t), -(one - r - s));
+    g.d[1] = pbvr_vec3(one - t, zero, -r);
+    g.d[2] = pbvr_vec3(zero, one - t, -s);
+    g.d[3] = pbvr_vec3(-t, -t, one - r - s);
+    g.d[4] = pbvr_vec3(t, zero, r);
+    g.d[5] = pbvr_vec3(zero, t, s);
+  }
+  return g;
+}
+
 // Pyramid split in height so that the apex owns 1/5 of the volume: the volume above t is
 // (1 - t)^3 of the whole (sections scale as (1 - t)^2), so t* = 1 - 5^(-1/3).
 PBVR_CONST pbvr_real kPyramidApexSplit = pbvr_real(0.41519840526);

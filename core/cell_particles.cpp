@@ -1,0 +1,152 @@
+#include "core/cell_particles.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+
+#include <glm/geometric.hpp>
+
+#include "core/cell_map.h"
+#include "core/geometry.h"
+#include "core/validate.h"
+
+namespace pbvr::core {
+
+namespace {
+
+// Degree-2 values at 0, 1/2, 1 to Bernstein coefficients: b0 = f0, b1 = 2 f(1/2) - (f0 + f1) / 2, b2 = f1.
+std::array<double, 3> bernstein2(double f0, double fh, double f1) { return {f0, 2.0 * fh - 0.5 * (f0 + f1), f1}; }
+
+double det_at(CellType type, std::span<const glm::dvec3> p, const glm::dvec3& pc) {
+  const glm::dmat3 j = jacobian(type, p, pc);
+  return glm::dot(j[0], glm::cross(j[1], j[2]));
+}
+
+}  // namespace
+
+double jacobian_bound(CellType type, std::span<const glm::dvec3> p) {
+  constexpr double kAt[3] = {0.0, 0.5, 1.0};
+  double bound = 0.0;
+  if (type == CellType::hexahedron) {
+    // Tensor-product Bernstein form of degree (2, 2, 2) from the 27 values on {0, 1/2, 1}^3.
+    double f[3][3][3];
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j)
+        for (int k = 0; k < 3; ++k) f[i][j][k] = det_at(type, p, {kAt[i], kAt[j], kAt[k]});
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) {
+        const auto b = bernstein2(f[i][j][0], f[i][j][1], f[i][j][2]);
+        for (int k = 0; k < 3; ++k) f[i][j][k] = b[k];
+      }
+    for (int i = 0; i < 3; ++i)
+      for (int k = 0; k < 3; ++k) {
+        const auto b = bernstein2(f[i][0][k], f[i][1][k], f[i][2][k]);
+        for (int j = 0; j < 3; ++j) f[i][j][k] = b[j];
+      }
+    for (int j = 0; j < 3; ++j)
+      for (int k = 0; k < 3; ++k) {
+        const auto b = bernstein2(f[0][j][k], f[1][j][k], f[2][j][k]);
+        for (int i = 0; i < 3; ++i) bound = std::max(bound, std::abs(b[i]));
+      }
+    return bound;
+  }
+  if (type == CellType::wedge) {
+    // Linear over the triangle (values at its corners are its Bernstein coefficients) times
+    // degree 2 in t.
+    const glm::dvec3 corners[3] = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
+    for (const auto& c : corners) {
+      const auto b = bernstein2(det_at(type, p, {c.x, c.y, 0.0}), det_at(type, p, {c.x, c.y, 0.5}), det_at(type, p, {c.x, c.y, 1.0}));
+      for (double v : b) bound = std::max(bound, std::abs(v));
+    }
+    return bound;
+  }
+  if (type == CellType::pyramid) {
+    // det J = (1 - t)^2 h(r, s), h of degree (2, 2): its Bernstein coefficients from det J / (1 - t)^2 at t = 0.
+    double f[3][3];
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) f[i][j] = det_at(type, p, {kAt[i], kAt[j], 0.0});
+    for (int i = 0; i < 3; ++i) {
+      const auto b = bernstein2(f[i][0], f[i][1], f[i][2]);
+      for (int j = 0; j < 3; ++j) f[i][j] = b[j];
+    }
+    for (int j = 0; j < 3; ++j) {
+      const auto b = bernstein2(f[0][j], f[1][j], f[2][j]);
+      for (double v : b) bound = std::max(bound, std::abs(v));
+    }
+    return bound;
+  }
+  // Tetrahedra: constant Jacobian.
+  return std::abs(det_at(type, p, {0.25, 0.25, 0.25}));
+}
+
+Status set_cell_scalars(CellParticles& particles, const ScalarField& scalar) {
+  const bool cell_field = scalar.association == Association::cell;
+  const std::size_t expected = cell_field ? particles.cells.size() : particles.nodes.size();
+  if (scalar.values.size() != expected) {
+    return error(Code::invalid_argument, cat("scalar has ", scalar.values.size(), " values, the mesh has ", expected, " ",
+                                             cell_field ? "cells" : "nodes"));
+  }
+  particles.cell_field = cell_field;
+  particles.unusable_cells = 0;
+  for (std::size_t e = 0; e < particles.cells.size(); ++e) {
+    gpu::CellParticleRecord& c = particles.cells[e];
+    bool finite = true;
+    if (cell_field) {
+      finite = std::isfinite(scalar.values[e]);
+      c.scalar = finite ? static_cast<float>(scalar.values[e]) : 0.0f;
+    } else {
+      const int n = nodes_per_cell(static_cast<CellType>(c.type));
+      for (int k = 0; k < n; ++k) finite = finite && std::isfinite(scalar.values[particles.connectivity[c.first + k]]);
+    }
+    c.usable = particles.solid[e] != 0 && finite ? 1u : 0u;
+    if (c.usable == 0) ++particles.unusable_cells;
+  }
+  if (!cell_field) {
+    for (std::size_t i = 0; i < particles.nodes.size(); ++i) {
+      const double s = scalar.values[i];
+      particles.nodes[i].scalar = std::isfinite(s) ? static_cast<float>(s) : 0.0f;
+    }
+  }
+  return Status::success();
+}
+
+Result<CellParticles> build_cell_particles(const MeshView& mesh, const ScalarField& scalar) {
+  if (mesh.node_count >= (std::int64_t{1} << 32) || mesh.cell_count >= (std::int64_t{1} << 32)) {
+    return error(Code::unsupported, cat("mesh of ", mesh.node_count, " nodes and ", mesh.cell_count, " cells exceeds the device indices"));
+  }
+  CellParticles out;
+  out.nodes.resize(mesh.node_count);
+  for (std::int64_t i = 0; i < mesh.node_count; ++i) {
+    const glm::dvec3 x = mesh.point(i);
+    out.nodes[i].x = static_cast<float>(x.x);
+    out.nodes[i].y = static_cast<float>(x.y);
+    out.nodes[i].z = static_cast<float>(x.z);
+  }
+  out.cells.resize(mesh.cell_count);
+  out.solid.resize(mesh.cell_count);
+  std::array<std::int64_t, kMaxCellNodes> ids{};
+  std::array<glm::dvec3, kMaxCellNodes> p{};
+  for (std::int64_t e = 0; e < mesh.cell_count; ++e) {
+    const CellType type = mesh.cell_type(e);
+    const int n = mesh.cell_nodes(e, ids);
+    gpu::CellParticleRecord& c = out.cells[e];
+    c.type = static_cast<std::uint32_t>(vtk_id(type));
+    c.first = static_cast<std::uint32_t>(out.connectivity.size());
+    for (int k = 0; k < n; ++k) {
+      out.connectivity.push_back(static_cast<std::uint32_t>(ids[k]));
+      p[k] = mesh.point(ids[k]);
+    }
+    if (dimension(type) != 3) continue;
+    const std::span<const glm::dvec3> pts(p.data(), n);
+    const double volume = std::abs(signed_volume(type, pts));
+    const double size = max_edge_length(type, pts);
+    if (!(volume > kZeroMeasureTolerance * size * size * size)) continue;
+    c.volume = static_cast<float>(volume);
+    c.jacobian_bound = static_cast<float>(jacobian_bound(type, pts) * (1.0 + 1e-6));  // float round-off margin
+    out.solid[e] = 1;
+  }
+  PBVR_TRY(set_cell_scalars(out, scalar));
+  return out;
+}
+
+}  // namespace pbvr::core

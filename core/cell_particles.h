@@ -1,0 +1,38 @@
+// Process 2's per-mesh data (method.md §4; patent claims 4, 5): the cells with their volumes and
+// the bounds uniform sampling needs, and the nodes' positions and scalars. The expected counts
+// depend on the TF and are computed on the device (the count pass) at every TF change.
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include <glm/vec3.hpp>
+
+#include "core/gpu_records.h"
+#include "core/mesh.h"
+#include "core/status.h"
+
+namespace pbvr::core {
+
+struct CellParticles {
+  std::vector<gpu::NodeRecord> nodes;  // x, y, z and scalar (the node fields of the record)
+  std::vector<gpu::CellParticleRecord> cells;
+  std::vector<std::uint32_t> connectivity;
+  bool cell_field = false;             // the scalar is per cell
+  std::int64_t unusable_cells = 0;     // zero-volume, non-finite scalar, or not a solid
+  std::vector<std::uint8_t> solid;     // per cell: a non-degenerate 3-D cell
+};
+
+Result<CellParticles> build_cell_particles(const MeshView& mesh, const ScalarField& scalar);
+
+// A new time step's scalar on the same mesh: no geometry recomputed.
+Status set_cell_scalars(CellParticles& particles, const ScalarField& scalar);
+
+// An upper bound of |det J| / proposal density over the parametric domain of a solid (see
+// shaders/shared/cell_particle_body.h, parametric_proposal): det J of the cell's map is a
+// polynomial of degree <= 2 per parametric variable (for pyramids after dividing out (1 - t)^2),
+// so the largest of its Bernstein coefficients bounds it (convex-hull property).
+double jacobian_bound(CellType type, std::span<const glm::dvec3> p);
+
+}  // namespace pbvr::core

@@ -1,0 +1,31 @@
+#version 460
+// Process 2's count pass, once per TF change: each cell's integral of sigma and the bounds its
+// samplers need (shared/cell_particle_body.h count_cell). One thread per cell.
+#extension GL_GOOGLE_include_directive : require
+
+#include "shared/limits.h"
+#include "shared/records.h"
+#include "method.glsl"
+
+layout(local_size_x = PBVR_WORKGROUP_SIZE) in;
+layout(std430, binding = 0) readonly buffer Params { RenderParams params; };
+layout(std430, binding = 1) readonly buffer Table { vec4 tf[]; };
+layout(std430, binding = 2) readonly buffer Nodes { NodeRecord nodes[]; };
+layout(std430, binding = 3) readonly buffer Cells { CellParticleRecord cells[]; };
+layout(std430, binding = 4) readonly buffer Connectivity { uint connectivity[]; };
+layout(std430, binding = 5) writeonly buffer Counts { CellCount counts[]; };
+layout(push_constant) uniform Push { PassConstants pass; };
+
+NodeRecord node_at(uint i) { return nodes[i]; }
+uint connectivity_at(uint k) { return connectivity[k]; }
+vec4 table_entry(uint i) { return tf[i]; }
+
+#include "shared/table_body.h"
+#include "shared/cell_particle_body.h"
+
+void main() {
+  uint local = gl_GlobalInvocationID.x;
+  if (local >= pass.item_count) return;
+  uint cell = pass.item_offset + local;
+  counts[cell] = count_cell(cells[cell]);
+}

@@ -1,0 +1,377 @@
+// Process 2, cell particles (method.md §4; patent claims 4, 5), shared by C++ and GLSL: the
+// expected count of a cell, its particles' positions under the three samplers, and the scalar
+// there. Needs in scope: `params`, node_at(i) (position and scalar), cell_record(e),
+// connectivity_at(k) and table_body.h. No include guard.
+//
+// Densities: rho(S) = sigma(S) / (pi r^2) (§4 step 2), so the count pass integrates sigma alone
+// (radius-free) and the generation divides by pi r^2: N_E = (integral of sigma over E) / (pi r^2).
+
+PBVR_CONST uint kSamplerUniform = 0u;     // uniform in the cell's volume, N_E exact
+PBVR_CONST uint kSamplerMetropolis = 1u;  // independence chain following rho(S(x))
+PBVR_CONST uint kSamplerRejection = 2u;   // exact baseline: uniform proposals kept with rho / rho_max
+PBVR_CONST int kMaxProposals = 64;        // per sample; the last one is kept if none is accepted
+
+// A cell's corners in registers: positions and scalars, read once.
+struct CellNodes {
+  int type;
+  int count;
+  pbvr_vec3 p0;
+  pbvr_vec3 p1;
+  pbvr_vec3 p2;
+  pbvr_vec3 p3;
+  pbvr_vec3 p4;
+  pbvr_vec3 p5;
+  pbvr_vec3 p6;
+  pbvr_vec3 p7;
+  pbvr_real s0;
+  pbvr_real s1;
+  pbvr_real s2;
+  pbvr_real s3;
+  pbvr_real s4;
+  pbvr_real s5;
+  pbvr_real s6;
+  pbvr_real s7;
+};
+
+PBVR_SHARED CellNodes load_cell(CellParticleRecord c) {
+  CellNodes n;
+  n.type = int(c.type);
+  n.count = nodes_per_type(n.type);
+  uint last = c.first + uint(n.count) - 1u;
+  NodeRecord q0 = node_at(connectivity_at(c.first));
+  NodeRecord q1 = node_at(connectivity_at(min(c.first + 1u, last)));
+  NodeRecord q2 = node_at(connectivity_at(min(c.first + 2u, last)));
+  NodeRecord q3 = node_at(connectivity_at(min(c.first + 3u, last)));
+  NodeRecord q4 = node_at(connectivity_at(min(c.first + 4u, last)));
+  NodeRecord q5 = node_at(connectivity_at(min(c.first + 5u, last)));
+  NodeRecord q6 = node_at(connectivity_at(min(c.first + 6u, last)));
+  NodeRecord q7 = node_at(connectivity_at(min(c.first + 7u, last)));
+  n.p0 = pbvr_vec3(q0.x, q0.y, q0.z);
+  n.p1 = pbvr_vec3(q1.x, q1.y, q1.z);
+  n.p2 = pbvr_vec3(q2.x, q2.y, q2.z);
+  n.p3 = pbvr_vec3(q3.x, q3.y, q3.z);
+  n.p4 = pbvr_vec3(q4.x, q4.y, q4.z);
+  n.p5 = pbvr_vec3(q5.x, q5.y, q5.z);
+  n.p6 = pbvr_vec3(q6.x, q6.y, q6.z);
+  n.p7 = pbvr_vec3(q7.x, q7.y, q7.z);
+  n.s0 = q0.scalar;
+  n.s1 = q1.scalar;
+  n.s2 = q2.scalar;
+  n.s3 = q3.scalar;
+  n.s4 = q4.scalar;
+  n.s5 = q5.scalar;
+  n.s6 = q6.scalar;
+  n.s7 = q7.scalar;
+  return n;
+}
+
+PBVR_SHARED pbvr_vec3 cell_world(CellNodes c, pbvr_vec3 pc) {
+  ShapeWeights w = shape_weights(c.type, pc);
+  return w.n[0] * c.p0 + w.n[1] * c.p1 + w.n[2] * c.p2 + w.n[3] * c.p3 + w.n[4] * c.p4 + w.n[5] * c.p5 + w.n[6] * c.p6 +
+         w.n[7] * c.p7;
+}
+
+PBVR_SHARED pbvr_real cell_scalar(CellNodes c, pbvr_vec3 pc) {
+  ShapeWeights w = shape_weights(c.type, pc);
+  return w.n[0] * c.s0 + w.n[1] * c.s1 + w.n[2] * c.s2 + w.n[3] * c.s3 + w.n[4] * c.s4 + w.n[5] * c.s5 + w.n[6] * c.s6 +
+         w.n[7] * c.s7;
+}
+
+PBVR_SHARED pbvr_real cell_jacobian(CellNodes c, pbvr_vec3 pc) {
+  ShapeDerivatives g = shape_derivatives(c.type, pc);
+  pbvr_vec3 xr = g.d[0].x * c.p0 + g.d[1].x * c.p1 + g.d[2].x * c.p2 + g.d[3].x * c.p3 + g.d[4].x * c.p4 + g.d[5].x * c.p5 +
+                 g.d[6].x * c.p6 + g.d[7].x * c.p7;
+  pbvr_vec3 xs = g.d[0].y * c.p0 + g.d[1].y * c.p1 + g.d[2].y * c.p2 + g.d[3].y * c.p3 + g.d[4].y * c.p4 + g.d[5].y * c.p5 +
+                 g.d[6].y * c.p6 + g.d[7].y * c.p7;
+  pbvr_vec3 xt = g.d[0].z * c.p0 + g.d[1].z * c.p1 + g.d[2].z * c.p2 + g.d[3].z * c.p3 + g.d[4].z * c.p4 + g.d[5].z * c.p5 +
+                 g.d[6].z * c.p6 + g.d[7].z * c.p7;
+  return abs(dot(xr, cross(xs, xt)));
+}
+
+// The parametric proposal of uniform sampling and its density's shape: tetrahedra exactly
+// uniform (sorted uniforms); hexahedra uniform in [0,1]^3; wedges uniform in the triangle times
+// [0,1]; pyramids uniform in the base square with t drawn with density (1 - t)^2 (the collapsed
+// map's volume element), so that |det J| / shape is bounded by the cell's jacobian_bound.
+PBVR_SHARED pbvr_vec3 parametric_proposal(int type, pbvr_real u0, pbvr_real u1, pbvr_real u2) {
+  const pbvr_real one = pbvr_real(1.0);
+  if (type == kTetra || type == kWedge) {
+    pbvr_real a = u0;
+    pbvr_real b = u1;
+    pbvr_real c = type == kTetra ? u2 : one;
+    if (a > b) {
+      pbvr_real t = a;
+      a = b;
+      b = t;
+    }
+    if (b > c) {
+      pbvr_real t = b;
+      b = c;
+      c = t;
+    }
+    if (a > b) {
+      pbvr_real t = a;
+      a = b;
+      b = t;
+    }
+    if (type == kTetra) return pbvr_vec3(b - a, c - b, one - c);
+    return pbvr_vec3(b - a, one - b, u2);
+  }
+  if (type == kPyramid) return pbvr_vec3(u0, u1, one - pow(u2, one / pbvr_real(3.0)));
+  return pbvr_vec3(u0, u1, u2);
+}
+
+PBVR_SHARED pbvr_real proposal_shape(int type, pbvr_vec3 pc) {
+  if (type == kPyramid) return (pbvr_real(1.0) - pc.z) * (pbvr_real(1.0) - pc.z);
+  return pbvr_real(1.0);
+}
+
+// The state of a sample's draws: a stream and the next draw index.
+struct Draws {
+  uint stream;
+  uint next;
+};
+
+struct Point {
+  pbvr_vec3 pc;
+  uint next;  // the next draw index after this point
+};
+
+// A point uniform in the cell's volume: the parametric proposal, kept with probability
+// |det J| / (shape * bound) (exact for every type; tetrahedra need no rejection).
+PBVR_SHARED Point uniform_point(CellNodes c, pbvr_real bound, Draws d) {
+  Point p;
+  p.next = d.next;
+  p.pc = pbvr_vec3(pbvr_real(0.0), pbvr_real(0.0), pbvr_real(0.0));
+  for (int attempt = 0; attempt < kMaxProposals; ++attempt) {
+    p.pc = parametric_proposal(c.type, uniform_open(random_draw(d.stream, p.next)), uniform_open(random_draw(d.stream, p.next + 1u)),
+                               uniform_open(random_draw(d.stream, p.next + 2u)));
+    p.next += 3u;
+    if (c.type == kTetra) return p;
+    pbvr_real keep = cell_jacobian(c, p.pc) / (proposal_shape(c.type, p.pc) * bound);
+    pbvr_real u = uniform_open(random_draw(d.stream, p.next));
+    p.next += 1u;
+    if (u < keep) return p;
+  }
+  return p;
+}
+
+PBVR_SHARED pbvr_real sigma_at(pbvr_real s) { return sigma_from_alpha(tf_lookup(s).w, params.dt); }
+
+// One particle's parametric position under the configured sampler.
+PBVR_SHARED pbvr_vec3 cell_particle_position(CellNodes c, CellParticleRecord rec, CellCount count, Draws d) {
+  Point x = uniform_point(c, rec.jacobian_bound, d);
+  if (params.sampler_kind == kSamplerUniform || params.cell_field != 0u) return x.pc;
+  if (params.sampler_kind == kSamplerRejection) {
+    for (int attempt = 1; attempt < kMaxProposals; ++attempt) {
+      pbvr_real u = uniform_open(random_draw(d.stream, x.next));
+      if (u * count.sigma_max < sigma_at(cell_scalar(c, x.pc))) return x.pc;
+      d.next = x.next + 1u;
+      x = uniform_point(c, rec.jacobian_bound, d);
+    }
+    return x.pc;
+  }
+  // Metropolis: an independence chain with uniform proposals, started from a uniform point; after
+  // burn_in steps its distribution is within 1e-3 (total variation) of rho(S(x)) / N_E.
+  pbvr_real sigma = sigma_at(cell_scalar(c, x.pc));
+  for (uint step = 0u; step < count.burn_in; ++step) {
+    d.next = x.next;
+    Point y = uniform_point(c, rec.jacobian_bound, d);
+    pbvr_real sigma_y = sigma_at(cell_scalar(c, y.pc));
+    pbvr_real u = uniform_open(random_draw(d.stream, y.next));
+    x.next = y.next + 1u;
+    if (u * sigma < sigma_y) {
+      x.pc = y.pc;
+      sigma = sigma_y;
+    }
+  }
+  return x.pc;
+}
+
+// Expected count (before dividing by pi r^2) and the bounds the samplers need, for one cell.
+// Tetrahedra with node scalars: S is linear, so its distribution over the cell is the quadratic
+// B-spline with knots at the sorted node values (Curry and Schoenberg 1966); its density times
+// sigma is integrated piece by piece between knots and table nodes with 3-point Gauss-Legendre
+// (sigma is smooth where alpha is linear, the density quadratic: relative error ~1e-9 in
+// double, ~1e-6 in float). Other solids: 2 x 2 x 2 sub-boxes of 3^3 Gauss points of sigma(S)
+// |det J| over the parametric cube (wedge triangles by the Duffy map): relative error ~1e-5 for
+// opacities up to 0.7 across a cell (measured), up to 1e-4 on a hexahedron whose corner moves by
+// its own size, more where a TF control point crosses the cell.
+PBVR_CONST pbvr_real kGaussNode = pbvr_real(0.7745966692414834);  // sqrt(3/5)
+
+PBVR_SHARED pbvr_real omega(pbvr_real s, pbvr_real a, pbvr_real b) { return b > a ? (s - a) / (b - a) : pbvr_real(0.0); }
+
+// The normalised quadratic B-spline with knots t0 <= t1 <= t2 <= t3, inside knot interval j.
+PBVR_SHARED pbvr_real bspline2(pbvr_real s, pbvr_real t0, pbvr_real t1, pbvr_real t2, pbvr_real t3, int j) {
+  pbvr_real n00 = j == 0 ? pbvr_real(1.0) : pbvr_real(0.0);
+  pbvr_real n10 = j == 1 ? pbvr_real(1.0) : pbvr_real(0.0);
+  pbvr_real n20 = j == 2 ? pbvr_real(1.0) : pbvr_real(0.0);
+  pbvr_real n01 = omega(s, t0, t1) * n00 + (pbvr_real(1.0) - omega(s, t1, t2)) * n10;
+  pbvr_real n11 = omega(s, t1, t2) * n10 + (pbvr_real(1.0) - omega(s, t2, t3)) * n20;
+  return omega(s, t0, t2) * n01 + (pbvr_real(1.0) - omega(s, t1, t3)) * n11;
+}
+
+// Table node k's scalar.
+PBVR_SHARED pbvr_real table_node(uint k) {
+  return params.table_lo + (params.table_hi - params.table_lo) * pbvr_real(k) / pbvr_real(params.table_size - 1u);
+}
+
+// max sigma over [lo, hi]: at the ends or at a table node inside (alpha is linear between nodes).
+PBVR_SHARED pbvr_real sigma_max_over(pbvr_real lo, pbvr_real hi) {
+  pbvr_real m = max(sigma_at(lo), sigma_at(hi));
+  pbvr_real span = params.table_hi - params.table_lo;
+  if (!(span > pbvr_real(0.0))) return m;
+  pbvr_real last = pbvr_real(params.table_size - 1u);
+  int k0 = int(ceil(clamp((lo - params.table_lo) / span, pbvr_real(0.0), pbvr_real(1.0)) * last));
+  int k1 = int(floor(clamp((hi - params.table_lo) / span, pbvr_real(0.0), pbvr_real(1.0)) * last));
+  for (int k = k0; k <= k1; ++k) m = max(m, sigma_at(table_node(uint(k))));
+  return m;
+}
+
+// 3-point Gauss-Legendre of sigma(s) times the B-spline piece j over [from, to].
+PBVR_SHARED pbvr_real gauss_piece(pbvr_real from, pbvr_real to, pbvr_real t0, pbvr_real t1, pbvr_real t2, pbvr_real t3, int j) {
+  pbvr_real mid = pbvr_real(0.5) * (from + to);
+  pbvr_real half_width = pbvr_real(0.5) * (to - from);
+  pbvr_real sl = mid - kGaussNode * half_width;
+  pbvr_real sr = mid + kGaussNode * half_width;
+  return half_width * (pbvr_real(5.0 / 9.0) * sigma_at(sl) * bspline2(sl, t0, t1, t2, t3, j) +
+                       pbvr_real(8.0 / 9.0) * sigma_at(mid) * bspline2(mid, t0, t1, t2, t3, j) +
+                       pbvr_real(5.0 / 9.0) * sigma_at(sr) * bspline2(sr, t0, t1, t2, t3, j));
+}
+
+PBVR_SHARED pbvr_real tet_sigma_integral(pbvr_real t0, pbvr_real t1, pbvr_real t2, pbvr_real t3) {
+  // Integral of sigma(s) f(s) ds, f = 3 N(s) / (t3 - t0) the density of S, piece by piece between
+  // the knots and the table nodes (alpha is linear between nodes, constant outside the table).
+  pbvr_real span = params.table_hi - params.table_lo;
+  pbvr_real last = pbvr_real(params.table_size - 1u);
+  pbvr_real total = pbvr_real(0.0);
+  for (int j = 0; j < 3; ++j) {
+    pbvr_real a = j == 0 ? t0 : (j == 1 ? t1 : t2);
+    pbvr_real b = j == 0 ? t1 : (j == 1 ? t2 : t3);
+    if (!(b > a)) continue;
+    pbvr_real from = a;
+    if (span > pbvr_real(0.0) && b > params.table_lo && a < params.table_hi) {
+      // The first table node at or above a.
+      int k = int(ceil(clamp((a - params.table_lo) / span, pbvr_real(0.0), pbvr_real(1.0)) * last));
+      for (; k <= int(params.table_size) - 1; ++k) {
+        pbvr_real node = table_node(uint(k));
+        if (!(node < b)) break;
+        if (node > from) {
+          total += gauss_piece(from, node, t0, t1, t2, t3, j);
+          from = node;
+        }
+      }
+    }
+    total += gauss_piece(from, b, t0, t1, t2, t3, j);
+  }
+  return total * pbvr_real(3.0) / (t3 - t0);
+}
+
+PBVR_SHARED pbvr_real cube_sigma_integral(CellNodes c) {
+  pbvr_real total = pbvr_real(0.0);
+  pbvr_real x[3];
+  x[0] = pbvr_real(0.5) - pbvr_real(0.5) * kGaussNode;
+  x[1] = pbvr_real(0.5);
+  x[2] = pbvr_real(0.5) + pbvr_real(0.5) * kGaussNode;
+  pbvr_real wt[3];
+  wt[0] = pbvr_real(5.0 / 18.0);
+  wt[1] = pbvr_real(8.0 / 18.0);
+  wt[2] = pbvr_real(5.0 / 18.0);
+  for (int box = 0; box < 8; ++box) {
+    pbvr_vec3 base = pbvr_vec3(pbvr_real(box & 1), pbvr_real((box >> 1) & 1), pbvr_real((box >> 2) & 1)) * pbvr_real(0.5);
+    for (int i = 0; i < 3; ++i) {
+      for (int j = 0; j < 3; ++j) {
+        for (int k = 0; k < 3; ++k) {
+          pbvr_vec3 q = base + pbvr_vec3(x[i], x[j], x[k]) * pbvr_real(0.5);
+          pbvr_vec3 pc = q;
+          pbvr_real extra = pbvr_real(1.0);
+          if (c.type == kWedge) {
+            // Duffy: (u, v) in the square to (u (1 - v), u v) in the triangle, Jacobian u.
+            pc = pbvr_vec3(q.x * (pbvr_real(1.0) - q.y), q.x * q.y, q.z);
+            extra = q.x;
+          }
+          total += wt[i] * wt[j] * wt[k] * pbvr_real(0.125) * extra * cell_jacobian(c, pc) * sigma_at(cell_scalar(c, pc));
+        }
+      }
+    }
+  }
+  return total;
+}
+
+PBVR_SHARED CellCount count_cell(CellParticleRecord rec) {
+  CellCount result;
+  result.sigma_volume = pbvr_real(0.0);
+  result.sigma_max = pbvr_real(0.0);
+  result.burn_in = 0u;
+  result.pad = 0u;
+  if (rec.usable == 0u) return result;
+  if (params.cell_field != 0u) {
+    result.sigma_max = sigma_at(rec.scalar);
+    result.sigma_volume = rec.volume * result.sigma_max;
+    return result;
+  }
+  CellNodes c = load_cell(rec);
+  pbvr_real lo = min(min(min(c.s0, c.s1), min(c.s2, c.s3)), min(min(c.s4, c.s5), min(c.s6, c.s7)));
+  pbvr_real hi = max(max(max(c.s0, c.s1), max(c.s2, c.s3)), max(max(c.s4, c.s5), max(c.s6, c.s7)));
+  result.sigma_max = sigma_max_over(lo, hi);
+  if (!(result.sigma_max > pbvr_real(0.0))) return result;
+  if (!(hi > lo)) {
+    result.sigma_volume = rec.volume * result.sigma_max;
+    return result;
+  }
+  if (c.type == kTetra) {
+    // Sort the four values (a sorting network).
+    pbvr_real a = c.s0;
+    pbvr_real b = c.s1;
+    pbvr_real d = c.s2;
+    pbvr_real e = c.s3;
+    pbvr_real t;
+    if (a > b) { t = a; a = b; b = t; }
+    if (d > e) { t = d; d = e; e = t; }
+    if (a > d) { t = a; a = d; d = t; }
+    if (b > e) { t = b; b = e; e = t; }
+    if (b > d) { t = b; b = d; d = t; }
+    result.sigma_volume = rec.volume * tet_sigma_integral(a, b, d, e);
+  } else {
+    result.sigma_volume = cube_sigma_integral(c);
+  }
+  // Metropolis burn-in: the independence sampler's distance to its target after n steps is at
+  // most (1 - mean / max)^n (Mengersen and Tweedie 1996).
+  pbvr_real q = result.sigma_volume / (rec.volume * result.sigma_max);
+  if (q < pbvr_real(0.999)) {
+    pbvr_real steps = log(pbvr_real(1e-3)) / log(pbvr_real(1.0) - max(q, pbvr_real(1e-6)));
+    result.burn_in = uint(min(steps + pbvr_real(1.0), pbvr_real(64.0)));
+  }
+  return result;
+}
+
+// The number of particles of a cell in one repetition: N_E = (integral of sigma) / (pi r^2)
+// rounded randomly (floor, plus one with the probability of the fraction), drawn afresh in every
+// repetition so the expected count is exact in each; at most params.max_per_cell.
+PBVR_SHARED uint cell_particle_count(CellCount count, uint cell, uint repetition) {
+  pbvr_real expected = count.sigma_volume / (kPi * params.cell_radius * params.cell_radius);
+  pbvr_real cap = pbvr_real(params.max_per_cell);
+  if (!(expected < cap)) return params.max_per_cell;
+  pbvr_real whole = floor(expected);
+  uint n = uint(whole);
+  if (uniform_open(random_draw(random_stream(cell, repetition, params.seed), 0u)) < expected - whole) n += 1u;
+  return n;
+}
+
+struct CellParticle {
+  pbvr_vec3 center;
+  pbvr_real scalar;
+};
+
+// Particle `index` of a cell in one repetition: its stream is draw index + 1 of the cell's
+// stream (draw 0 rounds the count).
+PBVR_SHARED CellParticle cell_particle(CellNodes c, CellParticleRecord rec, CellCount count, uint cell, uint repetition,
+                                       uint index) {
+  Draws d;
+  d.stream = random_draw(random_stream(cell, repetition, params.seed), index + 1u);
+  d.next = 0u;
+  pbvr_vec3 pc = cell_particle_position(c, rec, count, d);
+  CellParticle p;
+  p.center = cell_world(c, pc);
+  p.scalar = params.cell_field != 0u ? rec.scalar : cell_scalar(c, pc);
+  return p;
+}

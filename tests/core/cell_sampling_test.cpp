@@ -1,0 +1,236 @@
+// Process 2's samplers and counts on single cells of every type, through the CPU compile of the
+// shared sources (the device runs the same text): uniform sampling is uniform in physical volume
+// (the exact centroid, also for a warped hexahedron where uniform parametric sampling is not),
+// Metropolis and rejection follow rho(S(x)) (the exact rho-weighted mean of S), and the count
+// pass integrates sigma exactly. References are independent high-order quadratures in double.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <functional>
+
+#include <glm/geometric.hpp>
+
+#include "core/cell_map.h"
+#include "core/cell_particles.h"
+#include "core/render_params.h"
+#include "core/splat_cpu.h"
+#include "tests/core/test_util.h"
+
+namespace pbvr::core {
+namespace {
+
+using glm::dvec3;
+
+struct Case {
+  const char* name;
+  CellType type;
+  std::vector<dvec3> points;
+};
+
+std::vector<Case> cases() {
+  const std::vector<dvec3> hex = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, {0, 0, 1}, {1, 0, 1}, {1, 1, 1}, {0, 1, 1}};
+  std::vector<dvec3> warped = hex;
+  warped[6] += dvec3(0.3, 0.2, 1.0);  // three faces non-planar, the map far from affine
+  return {{"tetra", CellType::tetra, {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}}},
+          {"hexahedron", CellType::hexahedron, hex},
+          {"warped_hexahedron", CellType::hexahedron, warped},
+          {"wedge", CellType::wedge, {{0, 0, 0}, {0, 1, 0}, {1, 0, 0}, {0, 0, 1.2}, {0, 1, 1.0}, {1, 0, 0.8}}},
+          {"pyramid", CellType::pyramid, {{0, 0, 0}, {1, 0, 0}, {1, 1, 0.3}, {0, 1, 0}, {0.4, 0.6, 1.0}}}};
+}
+
+// Integral of f over the cell in double: a 4^3 grid of sub-boxes of 8^3 Gauss points over the
+// cube, mapped onto the parametric domain (with the mapping's Jacobian), times |det J|.
+double integrate(const Case& c, const std::function<double(const dvec3&)>& f) {
+  static const double x8[8] = {0.0198550717512319, 0.1016667612931866, 0.2372337950418355, 0.4082826787521751,
+                               0.5917173212478249, 0.7627662049581645, 0.8983332387068134, 0.9801449282487681};
+  static const double w8[8] = {0.0506142681451881, 0.1111905172266872, 0.1568533229389436, 0.1813418916891810,
+                               0.1813418916891810, 0.1568533229389436, 0.1111905172266872, 0.0506142681451881};
+  double total = 0;
+  const int n = 4;
+  for (int bi = 0; bi < n; ++bi)
+    for (int bj = 0; bj < n; ++bj)
+      for (int bk = 0; bk < n; ++bk)
+        for (int i = 0; i < 8; ++i)
+          for (int j = 0; j < 8; ++j)
+            for (int k = 0; k < 8; ++k) {
+              const dvec3 q((bi + x8[i]) / n, (bj + x8[j]) / n, (bk + x8[k]) / n);
+              dvec3 pc = q;
+              double jac = 1;
+              if (c.type == CellType::tetra) {
+                pc = {q.x, q.y * (1 - q.x), q.z * (1 - q.x) * (1 - q.y)};
+                jac = (1 - q.x) * (1 - q.x) * (1 - q.y);
+              } else if (c.type == CellType::wedge) {
+                pc = {q.x * (1 - q.y), q.x * q.y, q.z};
+                jac = q.x;
+              }
+              const double det = std::abs(glm::determinant(jacobian(c.type, c.points, pc)));
+              total += w8[i] * w8[j] * w8[k] / (n * n * n) * jac * det * f(map_to_world(c.type, c.points, pc));
+            }
+  return total;
+}
+
+// A cell with the scalar S = x, the TF alpha = 0.9 S over S in [0, 1.3] (so sigma = -ln(1 - alpha)
+// / dt grows faster than linearly), dt = 0.5.
+struct CellSetup {
+  CellParticles mesh;
+  TransferTable table;
+  gpu::RenderParams params;
+  double dt = 0.5;
+
+  explicit CellSetup(const Case& c, std::uint32_t sampler) {
+    Mesh m = test::single_cell(c.type, c.points);
+    ScalarField s;
+    for (const auto& p : c.points) s.values.push_back(p.x);
+    mesh = *build_cell_particles(m.view(), s);
+    TransferFunction tf;
+    tf.colors = {{0, {1, 1, 1}}, {1.3, {1, 1, 1}}};
+    tf.opacity = {{0, 0.0, 0.5, 0}, {1.3, 0.9, 0.5, 0}};
+    table = tabulate(tf);
+    ParticleSettings settings;
+    settings.dt = dt;
+    params = render_params(Camera{}, table, settings, 0, 1);
+    params.sampler_kind = sampler;
+    params.cell_radius = 0.01f;
+    params.max_per_cell = 1u << 30;
+  }
+  double sigma(double x) const { return -std::log(1 - 0.9 * x / 1.3) / dt; }
+};
+
+// Mean of f over many particles (index over repetitions and particle indices: independent
+// streams), with the standard error of the mean.
+std::pair<double, double> sample_mean(const CellSetup& s, const std::function<double(const glm::vec3&, float)>& f, int n) {
+  const CellKernel k(s.mesh, s.table.entries, s.params);
+  const gpu::CellCount count = k.count(0);
+  double sum = 0, sum2 = 0;
+  for (int i = 0; i < n; ++i) {
+    const auto [x, scalar] = k.particle(count, 0, static_cast<std::uint32_t>(i / 64), static_cast<std::uint32_t>(i % 64));
+    const double v = f(x, scalar);
+    sum += v;
+    sum2 += v * v;
+  }
+  const double mean = sum / n;
+  return {mean, std::sqrt(std::max(sum2 / n - mean * mean, 0.0) / n)};
+}
+
+constexpr int kSamples = 200000;
+
+TEST(CellSampling, UniformIsUniformInVolume) {
+  for (const Case& c : cases()) {
+    const CellSetup s(c, 0);
+    const double volume = integrate(c, [](const dvec3&) { return 1.0; });
+    for (int axis = 0; axis < 3; ++axis) {
+      const double exact = integrate(c, [axis](const dvec3& x) { return x[axis]; }) / volume;
+      const auto [mean, error] = sample_mean(s, [axis](const glm::vec3& x, float) { return x[axis]; }, kSamples);
+      EXPECT_NEAR(mean, exact, 4.5 * error + 1e-6) << c.name << " axis " << axis;
+    }
+  }
+}
+
+// The test can tell: on the warped hexahedron, uniform parametric sampling has a centroid
+// clearly off the exact one, so passing above is not by construction.
+TEST(CellSampling, WarpedHexahedronNeedsTheJacobian) {
+  const Case c = cases()[2];
+  const double volume = integrate(c, [](const dvec3&) { return 1.0; });
+  const double exact_z = integrate(c, [](const dvec3& x) { return x.z; }) / volume;
+  double naive = 0;
+  const int n = 64;
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j)
+      for (int k = 0; k < n; ++k) naive += map_to_world(c.type, c.points, {(i + 0.5) / n, (j + 0.5) / n, (k + 0.5) / n}).z;
+  naive /= n * n * n;
+  EXPECT_GT(std::abs(naive - exact_z), 0.02);
+}
+
+class RhoSampler : public ::testing::TestWithParam<std::uint32_t> {};
+
+// Metropolis (chain length from the count pass's burn-in) and rejection: the sample mean of S
+// is the exact rho-weighted mean integral S sigma(S) / integral sigma(S).
+TEST_P(RhoSampler, FollowsRho) {
+  for (const Case& c : cases()) {
+    const CellSetup s(c, GetParam());
+    const double weight = integrate(c, [&](const dvec3& x) { return s.sigma(x.x); });
+    const double exact = integrate(c, [&](const dvec3& x) { return x.x * s.sigma(x.x); }) / weight;
+    const auto [mean, error] = sample_mean(s, [](const glm::vec3&, float scalar) { return scalar; }, kSamples);
+    // Metropolis stops within 1e-3 total variation of its target: |bias| <= 1e-3 * range(S).
+    const double bias = GetParam() == 1 ? 1e-3 * 1.3 : 0.0;
+    EXPECT_NEAR(mean, exact, 4.5 * error + bias + 1e-6) << c.name;
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(CellSampling, RhoSampler, ::testing::Values(1u, 2u),
+                         [](const auto& p) { return p.param == 1u ? "metropolis" : "rejection"; });
+
+// KVS's case: S = x on the unit tetrahedron; its Metropolis gives 0.3645 where the exact
+// rho-weighted mean is higher. Ours matches the exact value (here for this TF).
+TEST(CellSampling, UnitTetMetropolisIsUnbiased) {
+  const Case c = cases()[0];
+  const CellSetup s(c, 1);
+  const double weight = integrate(c, [&](const dvec3& x) { return s.sigma(x.x); });
+  const double exact = integrate(c, [&](const dvec3& x) { return x.x * s.sigma(x.x); }) / weight;
+  const auto [mean, error] = sample_mean(s, [](const glm::vec3&, float scalar) { return scalar; }, 400000);
+  EXPECT_NEAR(mean, exact, 4.5 * error + 1.3e-3);
+  EXPECT_GT(exact, 0.27);  // x's uniform mean on this tet is 0.25; the weighting pulls it up
+}
+
+TEST(CellSampling, CountIsTheIntegralOfSigma) {
+  for (const Case& c : cases()) {
+    const CellSetup s(c, 0);
+    const CellKernel k(s.mesh, s.table.entries, s.params);
+    const gpu::CellCount count = k.count(0);
+    const double exact = integrate(c, [&](const dvec3& x) { return s.sigma(x.x); });
+    // Tetrahedra: B-spline x Gauss, exact up to float; others: 2^3 x 3^3 Gauss (the stated
+    // 1e-4 for the warped hexahedron, ~1e-5 for the others).
+    const double tolerance = c.type == CellType::tetra ? 2e-6 : (std::string(c.name).find("warped") != std::string::npos ? 1e-4 : 2e-5);
+    EXPECT_NEAR(count.sigma_volume / exact, 1.0, tolerance) << c.name;
+    double top = 0;
+    for (const auto& p : c.points) top = std::max(top, p.x);
+    EXPECT_NEAR(count.sigma_max, s.sigma(top), 1e-4 * count.sigma_max) << c.name;
+  }
+}
+
+// Randomised rounding: the expected count is exact in every repetition (floor + Bernoulli of
+// the fraction), and it is drawn afresh per repetition.
+TEST(CellSampling, RandomisedRoundingIsUnbiased) {
+  const Case c = cases()[1];
+  CellSetup s(c, 0);
+  const CellKernel k(s.mesh, s.table.entries, s.params);
+  gpu::CellCount count = k.count(0);
+  const double expected = 2.37;
+  count.sigma_volume = static_cast<float>(expected * M_PI * s.params.cell_radius * s.params.cell_radius);
+  double total = 0;
+  int changes = 0;
+  std::uint32_t previous = 0;
+  const int reps = 100000;
+  for (int r = 0; r < reps; ++r) {
+    const std::uint32_t n = k.particles(count, 0, static_cast<std::uint32_t>(r));
+    EXPECT_TRUE(n == 2 || n == 3);
+    if (r > 0 && n != previous) ++changes;
+    previous = n;
+    total += n;
+  }
+  EXPECT_NEAR(total / reps, expected, 4.5 * std::sqrt(0.37 * 0.63 / reps));
+  EXPECT_GT(changes, reps / 4);  // not frozen across repetitions (KVS's mistake)
+}
+
+TEST(CellSampling, JacobianBoundHolds) {
+  for (const Case& c : cases()) {
+    const double bound = jacobian_bound(c.type, c.points);
+    double worst = 0;
+    const int n = 24;
+    for (int i = 0; i <= n; ++i)
+      for (int j = 0; j <= n; ++j)
+        for (int k = 0; k <= n; ++k) {
+          dvec3 pc(double(i) / n, double(j) / n, double(k) / n);
+          if (c.type == CellType::tetra && pc.x + pc.y + pc.z > 1) continue;
+          if (c.type == CellType::wedge && pc.x + pc.y > 1) continue;
+          double det = std::abs(glm::determinant(jacobian(c.type, c.points, pc)));
+          if (c.type == CellType::pyramid) det = k == n ? 0 : det / ((1 - pc.z) * (1 - pc.z));
+          worst = std::max(worst, det);
+        }
+    EXPECT_GE(bound, worst * (1 - 1e-12)) << c.name;
+    EXPECT_LE(bound, 3 * worst) << c.name;  // and not so loose that rejection wastes most proposals
+  }
+}
+
+}  // namespace
+}  // namespace pbvr::core

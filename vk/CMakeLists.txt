@@ -7,7 +7,8 @@ add_library(pbvr_vk STATIC
   commands.cpp
   pipeline.cpp
   projector.cpp
-  node_renderer.cpp)
+  node_renderer.cpp
+  cell_renderer.cpp)
 pbvr_target(pbvr_vk)
 set_target_properties(pbvr_vk PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_link_libraries(pbvr_vk PUBLIC pbvr_core Vulkan::Vulkan PRIVATE pbvr_shaders)

@@ -16,7 +16,8 @@ inline constexpr std::chrono::seconds kSubmitTimeout{120};
 
 core::Status submit_and_wait(const Device& device, const std::function<void(VkCommandBuffer)>& record);
 
-// A barrier making compute-shader writes visible to the next compute or transfer command.
+// A barrier making compute-shader writes visible to the next compute or transfer command, and
+// to indirect dispatches reading their arguments.
 void compute_barrier(VkCommandBuffer cmd);
 
 // GPU timestamps around recorded work; seconds() is 0 when the queue has none.

@@ -248,6 +248,11 @@ core::Result<std::unique_ptr<Device>> create_device(const DeviceRequest& request
   v12.shaderBufferInt64Atomics = VK_TRUE;
   VkPhysicalDeviceFeatures2 features{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2, &v12};
   features.features.shaderInt64 = VK_TRUE;
+  // Free to enable where offered; a point-rasterising pass needs it for points wider than 1.
+  VkPhysicalDeviceFeatures offered{};
+  vkGetPhysicalDeviceFeatures(dev->physical, &offered);
+  features.features.largePoints = offered.largePoints;
+  dev->caps.large_points = offered.largePoints == VK_TRUE;
   const char* extensions[] = {VK_KHR_PUSH_DESCRIPTOR_EXTENSION_NAME};
   VkDeviceCreateInfo info{VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO, &features};
   info.queueCreateInfoCount = 1;

@@ -35,6 +35,7 @@ struct DeviceCaps {
   double timestamp_period_ns = 0.0;  // 0: no timestamps on the compute queue
   VkDeviceSize storage_alignment = 1;
   bool unified_memory = false;  // device-local memory is host-visible (no staging needed)
+  bool large_points = false;    // largePoints is enabled (when offered): graphics may write gl_PointSize > 1
 };
 
 struct DeviceRequest {

@@ -84,9 +84,8 @@ core::Result<ComputePipeline> create_compute_pipeline(const Device& device, std:
   return p;
 }
 
-void ComputePipeline::dispatch(const Device& device, VkCommandBuffer cmd, std::span<const Buffer* const> buffers,
-                               const void* constants, std::uint32_t constants_size, std::uint32_t groups_x,
-                               std::uint32_t groups_y) const {
+void ComputePipeline::bind(const Device& device, VkCommandBuffer cmd, std::span<const Buffer* const> buffers,
+                           const void* constants, std::uint32_t constants_size) const {
   vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline_);
   std::vector<VkDescriptorBufferInfo> infos(buffers.size());
   std::vector<VkWriteDescriptorSet> writes(buffers.size());
@@ -100,7 +99,20 @@ void ComputePipeline::dispatch(const Device& device, VkCommandBuffer cmd, std::s
   }
   device.push_descriptor_set(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, layout_, 0, static_cast<std::uint32_t>(writes.size()), writes.data());
   if (constants_size > 0) vkCmdPushConstants(cmd, layout_, VK_SHADER_STAGE_COMPUTE_BIT, 0, constants_size, constants);
+}
+
+void ComputePipeline::dispatch(const Device& device, VkCommandBuffer cmd, std::span<const Buffer* const> buffers,
+                               const void* constants, std::uint32_t constants_size, std::uint32_t groups_x,
+                               std::uint32_t groups_y) const {
+  bind(device, cmd, buffers, constants, constants_size);
   if (groups_x > 0 && groups_y > 0) vkCmdDispatch(cmd, groups_x, groups_y, 1);
+}
+
+void ComputePipeline::dispatch_indirect(const Device& device, VkCommandBuffer cmd, std::span<const Buffer* const> buffers,
+                                        const void* constants, std::uint32_t constants_size, const Buffer& args,
+                                        VkDeviceSize offset) const {
+  bind(device, cmd, buffers, constants, constants_size);
+  vkCmdDispatchIndirect(cmd, args.handle, offset);
 }
 
 }  // namespace pbvr::vk

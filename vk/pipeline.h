@@ -32,12 +32,19 @@ class ComputePipeline {
   void dispatch(const Device& device, VkCommandBuffer cmd, std::span<const Buffer* const> buffers,
                 const void* constants, std::uint32_t constants_size, std::uint32_t groups_x, std::uint32_t groups_y = 1) const;
 
+  // The same with the workgroup counts read by the device from `args` at `offset` (three uints).
+  void dispatch_indirect(const Device& device, VkCommandBuffer cmd, std::span<const Buffer* const> buffers,
+                         const void* constants, std::uint32_t constants_size, const Buffer& args, VkDeviceSize offset = 0) const;
+
   std::uint32_t buffer_count() const { return buffer_count_; }
 
  private:
   friend core::Result<ComputePipeline> create_compute_pipeline(const Device&, std::span<const std::uint32_t>, std::uint32_t,
                                                                 std::uint32_t, std::span<const SpecializationConstant>);
   void release();
+  // Binds the pipeline, the buffers and the constants.
+  void bind(const Device& device, VkCommandBuffer cmd, std::span<const Buffer* const> buffers, const void* constants,
+            std::uint32_t constants_size) const;
   VkDevice device_ = VK_NULL_HANDLE;
   VkDescriptorSetLayout set_layout_ = VK_NULL_HANDLE;
   VkPipelineLayout layout_ = VK_NULL_HANDLE;

@@ -16,6 +16,8 @@
 #include "core/node_particles.h"
 #include "examples/cli/commands.h"
 #include "examples/cli/scene_options.h"
+#include "core/cell_particles.h"
+#include "vk/cell_renderer.h"
 #include "vk/node_renderer.h"
 
 namespace pbvr::cli {
@@ -57,13 +59,41 @@ core::Result<vk::RenderOptions> render_options(const Args& args) {
   return r;
 }
 
+core::Result<vk::CellSettings> cell_options(const Args& args) {
+  vk::CellSettings c;
+  const std::string sampler = args.get("sampler").value_or("uniform");
+  if (sampler == "uniform") c.sampler = vk::Sampler::uniform;
+  else if (sampler == "metropolis") c.sampler = vk::Sampler::metropolis;
+  else if (sampler == "rejection") c.sampler = vk::Sampler::rejection;
+  else return core::error(core::Code::invalid_argument, core::cat("--sampler: '", sampler, "' is not uniform, metropolis or rejection"));
+  PBVR_ASSIGN_OR_RETURN(c.radius, real_option(args, "radius", 0.0));
+  PBVR_ASSIGN_OR_RETURN(c.radius_pixels, real_option(args, "radius-pixels", 1.0));
+  PBVR_ASSIGN_OR_RETURN(const double budget, real_option(args, "max-particles", 0.0));
+  c.max_particles = static_cast<std::uint64_t>(budget);
+  return c;
+}
+
+nlohmann::json stats_json(const vk::RenderStats& stats) {
+  return {{"projection_s", stats.projection_s},     {"device_projection_s", stats.device_projection_s},
+          {"readback_s", stats.readback_s},         {"particles_drawn", stats.drawn},
+          {"particles_capped", stats.capped},       {"particles_culled", stats.culled},
+          {"skipped_alpha_zero", stats.skipped_alpha}, {"repetitions", stats.repetitions},
+          {"passes", stats.passes}};
+}
+
+// What the loop over TFs needs of a mode: upload a table, render one image (filling its report).
+struct ModeRenderer {
+  std::function<core::Status(const core::TransferTable&)> set_table;
+  std::function<core::Result<core::Image>(nlohmann::json&)> render;
+};
+
 }  // namespace
 
 int run_render(std::span<char* const> argv) {
   std::vector<OptionSpec> specs = scene_option_specs();
   for (const char* flag : {"shading"}) specs.push_back({flag, false});
   for (const char* value : {"mode", "repetitions", "subpixel", "density", "seed", "report", "radius-cap", "line-radius",
-                            "line-radius-px", "merge-nodes", "device"}) {
+                            "line-radius-px", "merge-nodes", "device", "sampler", "radius", "radius-pixels", "max-particles"}) {
     specs.push_back({value, true});
   }
   auto args = parse_args(argv, specs, "render");
@@ -71,7 +101,9 @@ int run_render(std::span<char* const> argv) {
   auto options = scene_options(*args);
   if (!options.ok()) return report_failure(options.status().message);
   const std::string mode = args->get("mode").value_or("node");
-  if (mode != "node") return report_failure(core::cat("--mode ", mode, ": only 'node' is available (the cell mode comes with issue 5)"));
+  if (mode != "node" && mode != "cell") return report_failure(core::cat("--mode: '", mode, "' is neither node nor cell"));
+  auto cell_settings = cell_options(*args);
+  if (!cell_settings.ok()) return report_failure(cell_settings.status().message);
   const std::string density_name = args->get("density").value_or("dual");
   if (density_name != "claim" && density_name != "dual") return report_failure(core::cat("--density: '", density_name, "' is neither claim nor dual"));
   const std::string merge = args->get("merge-nodes").value_or("auto");
@@ -90,42 +122,17 @@ int run_render(std::span<char* const> argv) {
   for (const auto& note : scene->notes) std::cerr << "pbvr: " << note << "\n";
   render.dt = scene->dt;
 
-  const auto setup_started = Clock::now();
-  core::Mesh mesh = std::move(scene->loaded.mesh);
-  core::ScalarField scalar = std::move(scene->scalar);
-  if (merge != "off") {
-    const double tolerance = core::default_merge_tolerance(mesh.view());
-    const core::NodeMap map = core::find_coincident_nodes(mesh.view(), tolerance);
-    if (merge == "on" || map.unique_count < mesh.node_count()) {
-      auto merged = core::merge_coincident_nodes(mesh.view(), tolerance);
-      if (!merged.ok()) return report_failure(merged.status().message);
-      std::cerr << "pbvr: merged " << merged->merged_nodes << " coincident nodes (node particles need shared nodes; --merge-nodes off keeps them)\n";
-      mesh = std::move(merged->mesh);
-      auto s = core::select_scalar(mesh.view(), scene->field);
-      if (!s.ok()) return report_failure(s.status().message);
-      scalar = std::move(s).value();
-    }
-  }
-  auto particles = core::build_node_particles(mesh.view(), scalar,
-                                              density_name == "claim" ? core::NodeVolume::claim : core::NodeVolume::dual, render.shading);
-  if (!particles.ok()) return report_failure(core::cat(options->input.string(), ": ", particles.status().message));
-  const double particles_s = since(setup_started);
-  const auto device_started = Clock::now();
   // Debug builds run with the validation layer (its messages are printed at the end).
 #ifdef NDEBUG
   constexpr bool kValidation = false;
 #else
   constexpr bool kValidation = true;
 #endif
+  const auto device_started = Clock::now();
   auto device = vk::create_device({.selector = args->get("device").value_or(""), .validation = kValidation});
   if (!device.ok()) return report_failure(device.status().message);
-  const double device_s = since(device_started);
-  const auto upload_started = Clock::now();
-  auto renderer = vk::NodeRenderer::create(**device, *particles);
-  if (!renderer.ok()) return report_failure(renderer.status().message);
-  report["setup"] = {{"node_particles_s", particles_s}, {"device_s", device_s}, {"mesh_upload_s", since(upload_started)},
-                     {"device", (*device)->info.name}, {"nodes", particles->nodes.size()},
-                     {"nodes_without_particle", particles->without_particle}};
+  report["setup"]["device_s"] = since(device_started);
+  report["setup"]["device"] = (*device)->info.name;
   const bool terminal = isatty(STDOUT_FILENO) != 0;
   if (terminal) {
     render.progress = [](int done, int total) {
@@ -133,36 +140,93 @@ int run_render(std::span<char* const> argv) {
       std::fflush(stdout);
     };
   }
+
+  const auto setup_started = Clock::now();
+  core::Mesh mesh = std::move(scene->loaded.mesh);
+  core::ScalarField scalar = std::move(scene->scalar);
+  ModeRenderer mode_renderer;
+  std::unique_ptr<vk::NodeRenderer> node_renderer;
+  std::unique_ptr<vk::CellRenderer> cell_renderer;
+  if (mode == "node") {
+    if (merge != "off") {
+      const double tolerance = core::default_merge_tolerance(mesh.view());
+      const core::NodeMap map = core::find_coincident_nodes(mesh.view(), tolerance);
+      if (merge == "on" || map.unique_count < mesh.node_count()) {
+        auto merged = core::merge_coincident_nodes(mesh.view(), tolerance);
+        if (!merged.ok()) return report_failure(merged.status().message);
+        std::cerr << "pbvr: merged " << merged->merged_nodes << " coincident nodes (node particles need shared nodes; --merge-nodes off keeps them)\n";
+        mesh = std::move(merged->mesh);
+        auto s = core::select_scalar(mesh.view(), scene->field);
+        if (!s.ok()) return report_failure(s.status().message);
+        scalar = std::move(s).value();
+      }
+    }
+    auto particles = core::build_node_particles(mesh.view(), scalar,
+                                                density_name == "claim" ? core::NodeVolume::claim : core::NodeVolume::dual, render.shading);
+    if (!particles.ok()) return report_failure(core::cat(options->input.string(), ": ", particles.status().message));
+    report["setup"]["particles_s"] = since(setup_started);
+    const auto upload_started = Clock::now();
+    auto created = vk::NodeRenderer::create(**device, *particles);
+    if (!created.ok()) return report_failure(created.status().message);
+    node_renderer = std::move(created).value();
+    report["setup"]["mesh_upload_s"] = since(upload_started);
+    report["setup"]["nodes_without_particle"] = particles->without_particle;
+    mode_renderer.set_table = [&](const core::TransferTable& t) { return node_renderer->set_transfer_function(t); };
+    mode_renderer.render = [&](nlohmann::json& row) -> core::Result<core::Image> {
+      vk::RenderStats stats;
+      auto image = node_renderer->render(scene->camera, render, &stats);
+      row.update(stats_json(stats));
+      row["table_bytes"] = node_renderer->last_upload_bytes();
+      return image;
+    };
+  } else {
+    auto particles = core::build_cell_particles(mesh.view(), scalar);
+    if (!particles.ok()) return report_failure(core::cat(options->input.string(), ": ", particles.status().message));
+    report["setup"]["particles_s"] = since(setup_started);
+    const auto upload_started = Clock::now();
+    auto created = vk::CellRenderer::create(**device, *particles);
+    if (!created.ok()) return report_failure(created.status().message);
+    cell_renderer = std::move(created).value();
+    report["setup"]["mesh_upload_s"] = since(upload_started);
+    report["setup"]["cells_without_particles"] = particles->unusable_cells;
+    mode_renderer.set_table = [&](const core::TransferTable& t) { return cell_renderer->set_transfer_function(t); };
+    mode_renderer.render = [&](nlohmann::json& row) -> core::Result<core::Image> {
+      vk::CellRenderStats stats;
+      auto image = cell_renderer->render(scene->camera, render, *cell_settings, &stats);
+      row.update(stats_json(stats));
+      row["count_s"] = stats.count_s;
+      row["expected_particles_per_repetition"] = stats.expected_particles;
+      row["particle_radius"] = stats.radius;
+      row["budget_applied"] = stats.budget_applied;
+      if (stats.budget_applied) {
+        std::cerr << "pbvr: --max-particles " << cell_settings->max_particles << " bites: radius enlarged to " << stats.radius << "\n";
+      }
+      return image;
+    };
+  }
   for (std::size_t k = 0; k < scene->tfs.size(); ++k) {
     const auto tf_started = Clock::now();
     const core::TransferTable table = core::tabulate(scene->tfs[k]);
-    if (auto s = (*renderer)->set_transfer_function(table); !s.ok()) return report_failure(s.message);
-    const double upload_s = since(tf_started);
-    vk::RenderStats stats;
-    auto image = (*renderer)->render(scene->camera, render, &stats);
+    if (auto s = mode_renderer.set_table(table); !s.ok()) return report_failure(s.message);
+    nlohmann::json row = {{"transfer_function", scene->tfs[k].name}, {"upload_s", since(tf_started)}};
+    auto image = mode_renderer.render(row);
     if (terminal) std::printf("\r");
     if (!image.ok()) return report_failure(image.status().message);
     const auto out = numbered_output(options->output, k, scene->tfs.size());
     const auto write_started = Clock::now();
     if (auto s = core::write_image(*image, out, options->overwrite); !s.ok()) return report_failure(s.message);
-    report["renders"].push_back({{"output", out.string()},
-                                 {"transfer_function", scene->tfs[k].name},
-                                 {"upload_s", upload_s + stats.upload_s},
-                                 {"projection_s", stats.projection_s},
-                                 {"device_projection_s", stats.device_projection_s},
-                                 {"readback_s", stats.readback_s},
-                                 {"write_s", since(write_started)},
-                                 {"table_bytes", (*renderer)->last_upload_bytes()},
-                                 {"particles_drawn", stats.drawn},
-                                 {"particles_capped", stats.capped},
-                                 {"particles_culled", stats.culled},
-                                 {"particles_skipped_alpha_zero", stats.skipped_alpha},
-                                 {"passes", stats.passes}});
-    std::cout << "wrote " << out.string() << " (" << image->width << "x" << image->height << ", R=" << render.repetitions
-              << ", " << stats.drawn << " particles, projection " << stats.projection_s << " s)\n";
-    if (stats.capped > 0) std::cerr << "pbvr: " << stats.capped << " particles capped at " << render.radius_cap_pixels << " px radius (--radius-cap)\n";
+    row["output"] = out.string();
+    row["write_s"] = since(write_started);
+    std::cout << "wrote " << out.string() << " (" << image->width << "x" << image->height << ", " << mode << " mode, R="
+              << render.repetitions << ", " << row["particles_drawn"] << " particles, projection " << row["projection_s"] << " s)\n";
+    if (row["particles_capped"] > 0) {
+      std::cerr << "pbvr: " << row["particles_capped"] << " caps bit: particle radius above " << render.radius_cap_pixels
+                << " px (--radius-cap)" << (mode == "cell" ? " or a cell above its particle cap" : "") << "\n";
+    }
+    report["renders"].push_back(row);
   }
-  report["options"] = {{"mode", mode}, {"density", density_name}, {"repetitions", render.repetitions},
+  report["options"] = {{"mode", mode}, {"density", density_name}, {"sampler", args->get("sampler").value_or("uniform")},
+                       {"repetitions", render.repetitions},
                        {"subpixel", render.subpixel_level}, {"seed", render.seed}, {"dt", render.dt},
                        {"size", {scene->camera.width, scene->camera.height}}};
   for (const auto& message : (*device)->validation_log()) std::cerr << "pbvr: validation: " << message << "\n";

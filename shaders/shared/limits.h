@@ -5,4 +5,8 @@
 // Threads per compute workgroup for 1-D passes.
 #define PBVR_WORKGROUP_SIZE 64
 
+// Threads per workgroup of the prefix-sum passes: cells are counted and scanned in blocks of this
+// many, and the block totals by one workgroup.
+#define PBVR_SCAN_SIZE 256
+
 #endif

@@ -88,6 +88,7 @@ struct PassConstants {
   uint reps_in_pass;     // how many of the K sample buffers it fills / reads
   uint item_offset;      // first node (or cell) of this dispatch, for meshes beyond one dispatch
   uint item_count;
+  uint sample_buffer;    // process 2's generation: which of the pass's sample buffers
 };
 
 // Statistics the passes count (atomics).

@@ -1,0 +1,63 @@
+#version 460
+// Process 2, per repetition, step 3 of 3: one thread per particle (dispatched indirectly with
+// the repetition's count) finds its cell by binary search over the block offsets and the
+// in-block prefixes, places the particle with the configured sampler from (cell, repetition,
+// index, seed) and splats it into the pass's sample buffer of this repetition. Every thread has a particle, so no lane idles on empty cells.
+#extension GL_GOOGLE_include_directive : require
+#extension GL_EXT_shader_explicit_arithmetic_types_int64 : require
+#extension GL_EXT_shader_atomic_int64 : require
+
+#include "shared/limits.h"
+#include "shared/records.h"
+#include "method.glsl"
+
+layout(local_size_x = PBVR_WORKGROUP_SIZE) in;
+layout(std430, binding = 0) readonly buffer Params { RenderParams params; };
+layout(std430, binding = 1) readonly buffer Table { vec4 tf[]; };
+layout(std430, binding = 2) readonly buffer Nodes { NodeRecord nodes[]; };
+layout(std430, binding = 3) readonly buffer Cells { CellParticleRecord cells[]; };
+layout(std430, binding = 4) readonly buffer Connectivity { uint connectivity[]; };
+layout(std430, binding = 5) readonly buffer Counts { CellCount counts[]; };
+layout(std430, binding = 6) readonly buffer Prefix { uint prefix[]; };
+layout(std430, binding = 7) readonly buffer Blocks { uint blocks[]; };
+layout(std430, binding = 8) readonly buffer Dispatch { uint dispatch[4]; };
+layout(std430, binding = 9) buffer Samples { uint64_t samples[]; };
+layout(std430, binding = 10) buffer Counters { RenderCounters counters; };
+layout(push_constant) uniform Push { PassConstants pass; };
+
+NodeRecord node_at(uint i) { return nodes[i]; }
+uint connectivity_at(uint k) { return connectivity[k]; }
+vec4 table_entry(uint i) { return tf[i]; }
+
+#include "shared/table_body.h"
+#include "shared/cell_particle_body.h"
+#include "samples.glsl"
+#include "splat.glsl"
+
+void main() {
+  uint particle = gl_GlobalInvocationID.y * gl_NumWorkGroups.x * gl_WorkGroupSize.x + gl_GlobalInvocationID.x;
+  if (particle >= dispatch[3]) return;
+  // The last block whose offset is <= particle, then the last cell in it whose prefix is.
+  uint block_count = (pass.item_count + uint(PBVR_SCAN_SIZE) - 1u) / uint(PBVR_SCAN_SIZE);
+  uint lo = 0u, hi = block_count - 1u;
+  while (lo < hi) {
+    uint mid = (lo + hi + 1u) / 2u;
+    if (blocks[mid] <= particle) lo = mid;
+    else hi = mid - 1u;
+  }
+  uint block = lo;
+  uint local = particle - blocks[block];
+  uint first = block * uint(PBVR_SCAN_SIZE);
+  lo = first;
+  hi = min(first + uint(PBVR_SCAN_SIZE), pass.item_count) - 1u;
+  while (lo < hi) {
+    uint mid = (lo + hi + 1u) / 2u;
+    if (prefix[mid] <= local) lo = mid;
+    else hi = mid - 1u;
+  }
+  uint cell = lo;
+  uint index = local - prefix[cell];
+  CellParticleRecord rec = cells[cell];
+  CellParticle p = cell_particle(load_cell(rec), rec, counts[cell], cell, pass.repetition_base, index);
+  splat(p.center, params.cell_radius, pack_color(tf_lookup(p.scalar).rgb), pass.sample_buffer);
+}

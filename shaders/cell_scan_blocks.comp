@@ -1,0 +1,40 @@
+#version 460
+// Process 2, per repetition, step 2 of 3: one workgroup turns the block totals into exclusive
+// block offsets (in place) and writes the repetition's particle count and the indirect
+// dispatch of step 3.
+#extension GL_GOOGLE_include_directive : require
+
+#include "shared/limits.h"
+#include "shared/records.h"
+
+layout(local_size_x = PBVR_SCAN_SIZE) in;
+layout(std430, binding = 0) buffer Blocks { uint blocks[]; };
+// (groups x, groups y, 1, particles): the dispatch of cell_generate.comp and its particle count.
+layout(std430, binding = 1) writeonly buffer Dispatch { uint dispatch[4]; };
+layout(push_constant) uniform Push { PassConstants pass; };
+
+#include "scan.glsl"
+
+void main() {
+  // item_count = number of blocks; each thread scans a contiguous run of them.
+  uint per_thread = (pass.item_count + uint(PBVR_SCAN_SIZE) - 1u) / uint(PBVR_SCAN_SIZE);
+  uint begin = gl_LocalInvocationID.x * per_thread;
+  uint end = min(begin + per_thread, pass.item_count);
+  uint run = 0u;
+  for (uint b = begin; b < end; ++b) run += blocks[b];
+  uint total;
+  uint offset = workgroup_exclusive_scan(run, total);
+  for (uint b = begin; b < end; ++b) {
+    uint value = blocks[b];
+    blocks[b] = offset;
+    offset += value;
+  }
+  if (gl_LocalInvocationID.x == 0u) {
+    uint groups = (total + uint(PBVR_WORKGROUP_SIZE) - 1u) / uint(PBVR_WORKGROUP_SIZE);
+    uint max_x = 65535u;
+    dispatch[0] = groups < max_x ? max(groups, 1u) : max_x;
+    dispatch[1] = groups < max_x ? 1u : (groups + max_x - 1u) / max_x;
+    dispatch[2] = 1u;
+    dispatch[3] = total;
+  }
+}

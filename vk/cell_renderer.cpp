@@ -1,0 +1,137 @@
+#include "vk/cell_renderer.h"
+
+#include <chrono>
+#include <cmath>
+#include <cstring>
+
+#include "pbvr_shaders/embedded.h"
+#include "shaders/shared/limits.h"
+
+namespace pbvr::vk {
+
+namespace {
+
+using core::Code;
+using core::cat;
+using core::error;
+
+double seconds_since(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+}  // namespace
+
+core::Result<std::unique_ptr<CellRenderer>> CellRenderer::create(Device& device, const core::CellParticles& particles) {
+  std::unique_ptr<CellRenderer> r(new CellRenderer());
+  PBVR_ASSIGN_OR_RETURN(r->projector_, Projector::create(device));
+  PBVR_ASSIGN_OR_RETURN(r->count_, create_compute_pipeline(device, shaders::cell_count, 6, sizeof(gpu::PassConstants)));
+  PBVR_ASSIGN_OR_RETURN(r->rep_count_, create_compute_pipeline(device, shaders::cell_rep_count, 7, sizeof(gpu::PassConstants)));
+  PBVR_ASSIGN_OR_RETURN(r->scan_blocks_, create_compute_pipeline(device, shaders::cell_scan_blocks, 2, sizeof(gpu::PassConstants)));
+  PBVR_ASSIGN_OR_RETURN(r->generate_, create_compute_pipeline(device, shaders::cell_generate, 11, sizeof(gpu::PassConstants)));
+  PBVR_ASSIGN_OR_RETURN(r->nodes_, device_buffer(device, particles.nodes));
+  PBVR_ASSIGN_OR_RETURN(r->cells_, device_buffer(device, particles.cells));
+  PBVR_ASSIGN_OR_RETURN(r->connectivity_, device_buffer(device, particles.connectivity));
+  PBVR_ASSIGN_OR_RETURN(r->counts_, create_buffer(device, particles.cells.size() * sizeof(gpu::CellCount),
+                                                  VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, MemoryUse::device));
+  r->cell_count_ = particles.cells.size();
+  if (r->cell_count_ > std::uint64_t{device.caps.max_workgroup_count[0]} * PBVR_SCAN_SIZE) {
+    return error(Code::unsupported, cat(r->cell_count_, " cells exceed one count dispatch (", device.caps.max_workgroup_count[0], " x ",
+                                        PBVR_SCAN_SIZE, ")"));
+  }
+  const std::uint64_t blocks = (r->cell_count_ + PBVR_SCAN_SIZE - 1) / PBVR_SCAN_SIZE;
+  PBVR_ASSIGN_OR_RETURN(r->prefix_, create_buffer(device, r->cell_count_ * 4, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, MemoryUse::device));
+  PBVR_ASSIGN_OR_RETURN(r->blocks_, create_buffer(device, blocks * 4, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, MemoryUse::device));
+  PBVR_ASSIGN_OR_RETURN(r->dispatch_, create_buffer(device, 16, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT,
+                                                    MemoryUse::device));
+  r->cell_field_ = particles.cell_field;
+  return r;
+}
+
+core::Status CellRenderer::update_scalars(const core::CellParticles& particles) {
+  if (particles.cells.size() != cell_count_) {
+    return error(Code::invalid_argument, cat("update with ", particles.cells.size(), " cells, the renderer has ", cell_count_));
+  }
+  PBVR_TRY(upload(projector_->device(), nodes_, as_bytes(particles.nodes)));
+  PBVR_TRY(upload(projector_->device(), cells_, as_bytes(particles.cells)));
+  cell_field_ = particles.cell_field;
+  counts_valid_ = false;
+  return core::Status::success();
+}
+
+core::Status CellRenderer::set_transfer_function(const core::TransferTable& table) {
+  PBVR_TRY(projector_->set_table(table));
+  counts_valid_ = false;
+  return core::Status::success();
+}
+
+core::Status CellRenderer::count(const gpu::RenderParams& params, double* seconds) {
+  const auto started = std::chrono::steady_clock::now();
+  std::memcpy(projector_->params().mapped, &params, sizeof params);
+  const Buffer* buffers[] = {&projector_->params(), &projector_->table_buffer(), &nodes_, &cells_, &connectivity_, &counts_};
+  PBVR_TRY(submit_and_wait(projector_->device(), [&](VkCommandBuffer cmd) {
+    dispatch_items(projector_->device(), cmd, count_, buffers, gpu::PassConstants{}, cell_count_);
+    compute_barrier(cmd);
+  }));
+  std::vector<gpu::CellCount> counts(cell_count_);
+  PBVR_TRY(download(projector_->device(), counts_, std::as_writable_bytes(std::span(counts))));
+  sigma_volume_ = 0.0;
+  for (const auto& c : counts) sigma_volume_ += c.sigma_volume;
+  counts_valid_ = true;
+  counted_dt_ = params.dt;
+  *seconds = seconds_since(started);
+  return core::Status::success();
+}
+
+core::Result<core::Image> CellRenderer::render(const core::Camera& camera, const RenderOptions& options,
+                                               const CellSettings& cells, CellRenderStats* stats) {
+  if (options.shading) return error(Code::unsupported, "shading is available in the node mode only");
+  if (!(cells.radius > 0.0) && !(cells.radius_pixels > 0.0)) {
+    return error(Code::invalid_argument, "the cell mode needs a particle radius (--radius or --radius-pixels > 0)");
+  }
+  if (cells.max_per_cell < 1) return error(Code::invalid_argument, "max_per_cell must be at least 1");
+  PBVR_ASSIGN_OR_RETURN(const std::uint32_t k, projector_->prepare(camera, options));
+  gpu::RenderParams params = core::render_params(camera, projector_->table(), options, 0, k);
+  params.sampler_kind = static_cast<std::uint32_t>(cells.sampler);
+  params.cell_field = cell_field_ ? 1u : 0u;
+  params.max_per_cell = cells.max_per_cell;
+  double count_s = 0.0;
+  if (!counts_valid_ || counted_dt_ != params.dt) PBVR_TRY(count(params, &count_s));
+  // The radius, then the budget: fewer, larger particles keep sigma = rho pi r^2.
+  double radius = cells.radius > 0.0 ? cells.radius : cells.radius_pixels * camera.pixel_size_at_depth(camera.view_depth(camera.target));
+  double expected = sigma_volume_ / (3.14159265358979323846 * radius * radius);
+  const bool budget = cells.max_particles > 0 && expected > static_cast<double>(cells.max_particles);
+  if (budget) {
+    radius *= std::sqrt(expected / static_cast<double>(cells.max_particles));
+    expected = static_cast<double>(cells.max_particles);
+  }
+  params.cell_radius = static_cast<float>(radius);
+  const Buffer* count_buffers[] = {&projector_->params(), &projector_->table_buffer(), &nodes_, &counts_, &prefix_, &blocks_,
+                                   &projector_->counters()};
+  const Buffer* scan_buffers[] = {&blocks_, &dispatch_};
+  const Buffer* generate_buffers[] = {&projector_->params(), &projector_->table_buffer(), &nodes_, &cells_, &connectivity_,
+                                      &counts_, &prefix_, &blocks_, &dispatch_, &projector_->samples(), &projector_->counters()};
+  const auto cell_total = static_cast<std::uint32_t>(cell_count_);
+  const auto blocks = static_cast<std::uint32_t>((cell_count_ + PBVR_SCAN_SIZE - 1) / PBVR_SCAN_SIZE);
+  Device& device = projector_->device();
+  auto image = projector_->run(camera, options, params, [&](VkCommandBuffer cmd, const gpu::PassConstants& pass) {
+    for (std::uint32_t b = 0; b < pass.reps_in_pass; ++b) {
+      const gpu::PassConstants rep{pass.repetition_base + b, 1, 0, cell_total, b};
+      rep_count_.dispatch(device, cmd, count_buffers, &rep, sizeof rep, blocks);
+      compute_barrier(cmd);
+      const gpu::PassConstants scan{0, 0, 0, blocks, 0};
+      scan_blocks_.dispatch(device, cmd, scan_buffers, &scan, sizeof scan, 1);
+      compute_barrier(cmd);
+      generate_.dispatch_indirect(device, cmd, generate_buffers, &rep, sizeof rep, dispatch_);
+      compute_barrier(cmd);
+    }
+  }, stats);
+  if (stats != nullptr) {
+    stats->count_s = count_s;
+    stats->expected_particles = expected;
+    stats->radius = radius;
+    stats->budget_applied = budget;
+  }
+  return image;
+}
+
+}  // namespace pbvr::vk

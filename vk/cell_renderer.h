@@ -1,0 +1,67 @@
+// Process 2 on the device: the cell-particle renderer (method.md §4; patent claims 4, 5).
+// create() uploads the cells once. A TF change uploads the table and re-runs the count pass (the
+// integral of sigma over every cell). Every repetition then (1) draws each cell's count afresh
+// (randomised rounding) with its in-block prefix, (2) scans the block totals and writes the
+// repetition's particle count as an indirect dispatch, and (3) generates and splats one particle
+// per thread from (cell, repetition, index, seed): the regeneration the node mode avoids, with
+// nothing stored between repetitions beyond one repetition's per-cell prefixes.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+
+#include "core/cell_particles.h"
+#include "core/transfer_function.h"
+#include "vk/node_renderer.h"
+#include "vk/projector.h"
+
+namespace pbvr::vk {
+
+enum class Sampler : std::uint32_t { uniform = 0, metropolis = 1, rejection = 2 };
+
+struct CellSettings {
+  Sampler sampler = Sampler::uniform;
+  double radius = 0.0;         // world units; 0: radius_pixels
+  double radius_pixels = 1.0;  // the particle's radius in pixels at the camera's focal distance
+  std::uint64_t max_particles = 0;  // per repetition; 0: no budget
+  std::uint32_t max_per_cell = 1u << 16;
+};
+
+struct CellRenderStats : RenderStats {
+  double count_s = 0.0;             // the count pass (after a TF or dt change)
+  double expected_particles = 0.0;  // per repetition, after the budget
+  double radius = 0.0;              // world radius used (the budget enlarges it)
+  bool budget_applied = false;
+};
+
+class CellRenderer {
+ public:
+  static core::Result<std::unique_ptr<CellRenderer>> create(Device& device, const core::CellParticles& particles);
+
+  // A new time step on the same mesh: node scalars and cell flags go to the device.
+  core::Status update_scalars(const core::CellParticles& particles);
+
+  // The TF change: the table, and the counts are recomputed at the next render.
+  core::Status set_transfer_function(const core::TransferTable& table);
+
+  core::Result<core::Image> render(const core::Camera& camera, const RenderOptions& options, const CellSettings& cells,
+                                   CellRenderStats* stats = nullptr);
+
+  // Integral of sigma over the mesh under the current TF and dt (after a render).
+  double sigma_volume() const { return sigma_volume_; }
+
+ private:
+  CellRenderer() = default;
+  core::Status count(const gpu::RenderParams& params, double* seconds);
+
+  std::unique_ptr<Projector> projector_;
+  ComputePipeline count_, rep_count_, scan_blocks_, generate_;
+  Buffer nodes_, cells_, connectivity_, counts_, prefix_, blocks_, dispatch_;
+  std::uint64_t cell_count_ = 0;
+  bool cell_field_ = false;
+  bool counts_valid_ = false;
+  float counted_dt_ = 0.0f;
+  double sigma_volume_ = 0.0;
+};
+
+}  // namespace pbvr::vk

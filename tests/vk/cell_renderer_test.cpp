@@ -1,0 +1,217 @@
+// Process 2 on the device: convergence to the reference integral without a floor, determinism,
+// the TF change, the particle budget, cell fields, mixed cell types.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include <glm/geometric.hpp>
+
+#include "core/cell_particles.h"
+#include "core/generate.h"
+#include "core/geometry.h"
+#include "core/io/readers.h"
+#include "core/reference.h"
+#include "tests/core/test_util.h"
+#include "tests/vk/vk_test_util.h"
+#include "vk/cell_renderer.h"
+
+namespace pbvr {
+namespace {
+
+using test::VulkanTest;
+
+// A smooth blob in a slab seen orthographically from above, the view inside the slab's extent so
+// no silhouette (where particles overhang the mesh by their radius) enters the comparison.
+struct Scene {
+  core::Mesh mesh;
+  core::ScalarField scalar;
+  core::TransferFunction tf;
+  core::Camera camera;
+  double dt = 0.2;
+
+  Scene() {
+    mesh = core::box_mesh({10, 10, 4}, {-1, -1, -0.4}, {1, 1, 0.4}, core::BoxCells::tetrahedra);
+    const core::MeshView v = mesh.view();
+    for (std::int64_t i = 0; i < mesh.node_count(); ++i) {
+      const glm::dvec3 p = v.point(i) - glm::dvec3(0.15, -0.1, 0.0);
+      scalar.values.push_back(std::exp(-glm::dot(p, p) / 0.25));
+    }
+    scalar.min = 0;
+    scalar.max = 1;
+    tf = *core::builtin_preset("viridis");
+    for (auto& o : tf.opacity) o.alpha = 0.05 + 0.5 * o.alpha;
+    camera.projection = core::Projection::orthographic;
+    camera.eye = {0, 0, 3};
+    camera.target = {0, 0, 0};
+    camera.ortho_height = 1.4;
+    camera.width = camera.height = 48;
+  }
+
+  core::Image reference() const {
+    auto scene = core::ReferenceScene::build(mesh.view(), scalar);
+    core::ReferenceOptions o;
+    o.dt = dt;
+    return *scene->render(tf, camera, o);
+  }
+};
+
+class CellRenderer : public VulkanTest {
+ protected:
+  std::unique_ptr<vk::CellRenderer> renderer(const core::Mesh& mesh, const core::ScalarField& scalar, const core::TransferFunction& tf) {
+    auto particles = core::build_cell_particles(mesh.view(), scalar);
+    EXPECT_TRUE(particles.ok()) << particles.status().message;
+    auto r = vk::CellRenderer::create(device(), *particles);
+    EXPECT_TRUE(r.ok()) << r.status().message;
+    EXPECT_TRUE((*r)->set_transfer_function(core::tabulate(tf)).ok());
+    return std::move(r).value();
+  }
+  static vk::RenderOptions options(double dt, int repetitions) {
+    vk::RenderOptions o;
+    o.dt = dt;
+    o.repetitions = repetitions;
+    return o;
+  }
+  static vk::CellSettings cells(vk::Sampler sampler, double radius_pixels = 0.6) {
+    vk::CellSettings c;
+    c.sampler = sampler;
+    c.radius_pixels = radius_pixels;
+    return c;
+  }
+};
+
+// The error falls as 1/sqrt(R) with no floor up to R = 256: the fitted slope of log RMSE against
+// log R is near -1/2, and R = 256 still improves on R = 64 by most of the ideal factor 2.
+TEST_F(CellRenderer, ConvergesAsOneOverSqrtRWithoutFloor) {
+  const Scene s;
+  const core::Image reference = s.reference();
+  auto r = renderer(s.mesh, s.scalar, s.tf);
+  for (vk::Sampler sampler : {vk::Sampler::rejection, vk::Sampler::metropolis}) {
+    std::vector<double> log_r, log_e;
+    double e64 = 0, e256 = 0;
+    for (int reps : {4, 16, 64, 256}) {
+      const double e = core::compare_rgb(*r->render(s.camera, options(s.dt, reps), cells(sampler)), reference)->rmse;
+      log_r.push_back(std::log(reps));
+      log_e.push_back(std::log(e));
+      if (reps == 64) e64 = e;
+      if (reps == 256) e256 = e;
+    }
+    const double mx = (log_r[0] + log_r[1] + log_r[2] + log_r[3]) / 4, my = (log_e[0] + log_e[1] + log_e[2] + log_e[3]) / 4;
+    double sxy = 0, sxx = 0;
+    for (int k = 0; k < 4; ++k) {
+      sxy += (log_r[k] - mx) * (log_e[k] - my);
+      sxx += (log_r[k] - mx) * (log_r[k] - mx);
+    }
+    const double slope = sxy / sxx;
+    EXPECT_NEAR(slope, -0.5, 0.12) << "sampler " << static_cast<int>(sampler);
+    EXPECT_GT(e64 / e256, 1.6) << "sampler " << static_cast<int>(sampler);
+  }
+}
+
+TEST_F(CellRenderer, DeterministicAndTheTfChangeMatchesAFreshRender) {
+  const Scene s;
+  auto r = renderer(s.mesh, s.scalar, s.tf);
+  const auto c = cells(vk::Sampler::metropolis);
+  const core::Image a = *r->render(s.camera, options(s.dt, 4), c);
+  EXPECT_EQ(a.rgba, r->render(s.camera, options(s.dt, 4), c)->rgba);
+  core::TransferFunction other = *core::builtin_preset("inferno");
+  ASSERT_TRUE(r->set_transfer_function(core::tabulate(other)).ok());
+  vk::CellRenderStats stats;
+  const core::Image changed = *r->render(s.camera, options(s.dt, 4), c, &stats);
+  EXPECT_GT(stats.count_s, 0.0);  // the TF change re-ran the count pass (the cost node mode avoids)
+  auto fresh = renderer(s.mesh, s.scalar, other);
+  EXPECT_EQ(changed.rgba, fresh->render(s.camera, options(s.dt, 4), c)->rgba);
+  vk::RenderOptions seeded = options(s.dt, 4);
+  seeded.seed = 3;
+  EXPECT_NE(r->render(s.camera, seeded, c)->rgba, changed.rgba);
+}
+
+// The budget: fewer, larger particles with the same sigma; the image stays close.
+TEST_F(CellRenderer, ParticleBudget) {
+  const Scene s;
+  auto r = renderer(s.mesh, s.scalar, s.tf);
+  vk::CellRenderStats free_stats, capped_stats;
+  auto c = cells(vk::Sampler::uniform, 0.4);
+  const core::Image free = *r->render(s.camera, options(s.dt, 64), c, &free_stats);
+  EXPECT_FALSE(free_stats.budget_applied);
+  c.max_particles = static_cast<std::uint64_t>(free_stats.expected_particles / 4);
+  const core::Image capped = *r->render(s.camera, options(s.dt, 64), c, &capped_stats);
+  EXPECT_TRUE(capped_stats.budget_applied);
+  EXPECT_NEAR(capped_stats.expected_particles, static_cast<double>(c.max_particles), 1e-6 * static_cast<double>(c.max_particles));
+  const double scale = std::sqrt(free_stats.expected_particles / static_cast<double>(c.max_particles));
+  EXPECT_NEAR(capped_stats.radius, scale * free_stats.radius, 1e-6 * free_stats.radius);
+  // Every generated particle is drawn or culled (outside this view of the slab).
+  EXPECT_NEAR(static_cast<double>(capped_stats.drawn + capped_stats.culled) / 64, capped_stats.expected_particles,
+              0.05 * capped_stats.expected_particles);
+  EXPECT_GT(core::compare_rgb(free, capped)->psnr, 28.0);
+}
+
+TEST_F(CellRenderer, ZeroOpacityCostsNothing) {
+  Scene s;
+  for (auto& o : s.tf.opacity) o.alpha = 0.0;
+  auto r = renderer(s.mesh, s.scalar, s.tf);
+  vk::CellRenderStats stats;
+  const core::Image img = *r->render(s.camera, options(s.dt, 2), cells(vk::Sampler::uniform), &stats);
+  EXPECT_EQ(stats.drawn, 0u);
+  EXPECT_EQ(stats.expected_particles, 0.0);
+  for (std::size_t i = 3; i < img.rgba.size(); i += 4) ASSERT_EQ(img.rgba[i], 0.0f);
+}
+
+// MFEM's mixed mesh (hexahedra, wedges, pyramids, tetrahedra) with a constant field: each
+// vertical ray crosses thickness 1, coverage 1 - exp(-sigma).
+TEST_F(CellRenderer, MixedCellTypesHomogeneous) {
+  auto loaded = core::io::read_mesh(test::data_file("mfem/tinyzoo/Cycle000000/data.pvtu"));
+  ASSERT_TRUE(loaded.ok());
+  core::ScalarField s;
+  s.values.assign(loaded->mesh.node_count(), 0.5);
+  core::TransferFunction tf;
+  tf.colors = {{0, {1, 1, 1}}, {1, {1, 1, 1}}};
+  tf.opacity = {{0, 0.3, 0.5, 0}, {1, 0.3, 0.5, 0}};
+  auto r = renderer(loaded->mesh, s, tf);
+  core::Camera c;
+  c.projection = core::Projection::orthographic;
+  c.eye = {1, 0.5, 3};
+  c.target = {1, 0.5, 0};
+  c.ortho_height = 0.8;
+  c.width = 64;
+  c.height = 32;
+  const double expected = 1 - std::exp(std::log(0.7) / 0.25 * 1.0);
+  for (vk::Sampler sampler : {vk::Sampler::uniform, vk::Sampler::metropolis}) {
+    const core::Image img = *r->render(c, options(0.25, 32), cells(sampler, 0.7));
+    double mean = 0;
+    for (std::size_t i = 3; i < img.rgba.size(); i += 4) mean += img.rgba[i] / (64 * 32);
+    EXPECT_NEAR(mean, expected, 0.01) << static_cast<int>(sampler);
+  }
+}
+
+// A cell field (one scalar per cell) against the reference with the same cell field.
+TEST_F(CellRenderer, CellFieldAgainstReference) {
+  const Scene base;
+  core::ScalarField cell;
+  cell.association = core::Association::cell;
+  const core::MeshView v = base.mesh.view();
+  std::array<std::int64_t, core::kMaxCellNodes> ids{};
+  for (std::int64_t e = 0; e < v.cell_count; ++e) {
+    v.cell_nodes(e, ids);
+    cell.values.push_back((base.scalar.values[ids[0]] + base.scalar.values[ids[1]] + base.scalar.values[ids[2]] + base.scalar.values[ids[3]]) / 4);
+  }
+  auto scene = core::ReferenceScene::build(v, cell);
+  core::ReferenceOptions ro;
+  ro.dt = base.dt;
+  const core::Image reference = *scene->render(base.tf, base.camera, ro);
+  auto r = renderer(base.mesh, cell, base.tf);
+  const core::Image img = *r->render(base.camera, options(base.dt, 64), cells(vk::Sampler::uniform));
+  EXPECT_GT(core::compare_rgb(img, reference)->psnr, 38.0);
+}
+
+TEST_F(CellRenderer, BadSettingsAreErrors) {
+  const Scene s;
+  auto r = renderer(s.mesh, s.scalar, s.tf);
+  auto c = cells(vk::Sampler::uniform, 0.0);
+  EXPECT_NE(r->render(s.camera, options(s.dt, 1), c).status().message.find("radius"), std::string::npos);
+  vk::RenderOptions shaded = options(s.dt, 1);
+  shaded.shading = true;
+  EXPECT_FALSE(r->render(s.camera, shaded, cells(vk::Sampler::uniform)).ok());
+}
+
+}  // namespace
+}  // namespace pbvr

@@ -8,6 +8,7 @@
 
 #include "core/cell_map.h"
 #include "core/geometry.h"
+#include "core/method.h"
 #include "core/validate.h"
 
 namespace pbvr::core {
@@ -77,6 +78,26 @@ double jacobian_bound(CellType type, std::span<const glm::dvec3> p) {
   }
   // Tetrahedra: constant Jacobian.
   return std::abs(det_at(type, p, {0.25, 0.25, 0.25}));
+}
+
+std::vector<glm::vec4> sigma_moments(std::span<const glm::vec4> entries, double lo, double hi, double dt) {
+  static constexpr double kX[8] = {0.0198550717512319, 0.1016667612931866, 0.2372337950418355, 0.4082826787521751,
+                                   0.5917173212478249, 0.7627662049581645, 0.8983332387068134, 0.9801449282487681};
+  static constexpr double kW[8] = {0.0506142681451881, 0.1111905172266872, 0.1568533229389436, 0.1813418916891810,
+                                   0.1813418916891810, 0.1568533229389436, 0.1111905172266872, 0.0506142681451881};
+  std::vector<glm::vec4> out;
+  if (entries.size() < 2) return out;
+  const double width = (hi - lo) / static_cast<double>(entries.size() - 1);
+  for (std::size_t k = 0; k + 1 < entries.size(); ++k) {
+    const double a0 = entries[k].a, a1 = entries[k + 1].a;
+    glm::dvec3 m(0.0);
+    for (int g = 0; g < 8; ++g) {
+      const double sigma = method::f64::sigma_from_alpha(a0 + (a1 - a0) * kX[g], dt);
+      m += kW[g] * sigma * glm::dvec3(1.0, kX[g], kX[g] * kX[g]);
+    }
+    out.emplace_back(glm::vec3(m * width), static_cast<float>(method::f64::sigma_from_alpha(a0, dt)));
+  }
+  return out;
 }
 
 Status set_cell_scalars(CellParticles& particles, const ScalarField& scalar) {

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include <glm/vec3.hpp>
+#include <glm/vec4.hpp>
 
 #include "core/gpu_records.h"
 #include "core/mesh.h"
@@ -28,6 +29,13 @@ Result<CellParticles> build_cell_particles(const MeshView& mesh, const ScalarFie
 
 // A new time step's scalar on the same mesh: no geometry recomputed.
 Status set_cell_scalars(CellParticles& particles, const ScalarField& scalar);
+
+// Per segment k of a TF table (entries' alpha, evenly spaced over [lo, hi]) the moments of sigma
+// = -ln(1 - alpha) / dt in the segment's local coordinate w in [0, 1]: (integral of sigma,
+// integral of sigma w, integral of sigma w^2) over s, and sigma at node k. The count pass uses
+// them for the whole segments a cell's scalar range covers (computed in double, 8-point Gauss:
+// sigma is smooth where alpha is linear).
+std::vector<glm::vec4> sigma_moments(std::span<const glm::vec4> entries, double lo, double hi, double dt);
 
 // An upper bound of |det J| / proposal density over the parametric domain of a solid (see
 // shaders/shared/cell_particle_body.h, parametric_proposal): det J of the cell's map is a

@@ -40,6 +40,7 @@ struct Kernel {
   std::span<const CellParticleRecord> cells;
   std::span<const std::uint32_t> connectivity;
   std::span<const glm::vec4> table;
+  std::span<const glm::vec4> moments;
   gpu::RenderParams params;
 
   NodeRecord node_at(uint i) const { return nodes[i]; }
@@ -48,6 +49,7 @@ struct Kernel {
   CellRecord cell_at(uint e) const { return node_cells[e]; }
   uint connectivity_at(uint k) const { return connectivity[k]; }
   pbvr_vec4 table_entry(uint i) const { return table[i]; }
+  pbvr_vec4 sigma_moment(uint k) const { return moments[k]; }
 
 #define PBVR_SHARED
 #define PBVR_CONST static constexpr
@@ -63,7 +65,7 @@ struct Kernel {
 
 NodeKernel::NodeKernel(const NodeParticles& mesh, const std::vector<glm::vec4>& table, const gpu::RenderParams& params)
     : k_(std::make_unique<kernel::Kernel>(
-          kernel::Kernel{mesh.nodes, mesh.corners, mesh.cells, {}, mesh.connectivity, table, params})) {}
+          kernel::Kernel{mesh.nodes, mesh.corners, mesh.cells, {}, mesh.connectivity, table, {}, params})) {}
 
 NodeKernel::~NodeKernel() = default;
 
@@ -92,7 +94,8 @@ bool NodeKernel::splat(const Particle& particle, std::uint32_t payload, std::ato
 }
 
 CellKernel::CellKernel(const CellParticles& mesh, const std::vector<glm::vec4>& table, const gpu::RenderParams& params)
-    : k_(std::make_unique<kernel::Kernel>(kernel::Kernel{mesh.nodes, {}, {}, mesh.cells, mesh.connectivity, table, params})) {}
+    : moments_(sigma_moments(table, params.table_lo, params.table_hi, params.dt)),
+      k_(std::make_unique<kernel::Kernel>(kernel::Kernel{mesh.nodes, {}, {}, mesh.cells, mesh.connectivity, table, moments_, params})) {}
 
 CellKernel::~CellKernel() = default;
 

@@ -62,6 +62,7 @@ class CellKernel {
                                        std::uint32_t index) const;
 
  private:
+  std::vector<glm::vec4> moments_;
   std::unique_ptr<kernel::Kernel> k_;
 };
 

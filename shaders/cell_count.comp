@@ -14,11 +14,13 @@ layout(std430, binding = 2) readonly buffer Nodes { NodeRecord nodes[]; };
 layout(std430, binding = 3) readonly buffer Cells { CellParticleRecord cells[]; };
 layout(std430, binding = 4) readonly buffer Connectivity { uint connectivity[]; };
 layout(std430, binding = 5) writeonly buffer Counts { CellCount counts[]; };
+layout(std430, binding = 6) readonly buffer Moments { vec4 moments[]; };
 layout(push_constant) uniform Push { PassConstants pass; };
 
 NodeRecord node_at(uint i) { return nodes[i]; }
 uint connectivity_at(uint k) { return connectivity[k]; }
 vec4 table_entry(uint i) { return tf[i]; }
+vec4 sigma_moment(uint k) { return moments[k]; }
 
 #include "shared/table_body.h"
 #include "shared/cell_particle_body.h"

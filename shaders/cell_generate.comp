@@ -23,11 +23,13 @@ layout(std430, binding = 7) readonly buffer Blocks { uint blocks[]; };
 layout(std430, binding = 8) readonly buffer Dispatch { uint dispatch[4]; };
 layout(std430, binding = 9) buffer Samples { uint64_t samples[]; };
 layout(std430, binding = 10) buffer Counters { RenderCounters counters; };
+layout(std430, binding = 11) readonly buffer Moments { vec4 moments[]; };
 layout(push_constant) uniform Push { PassConstants pass; };
 
 NodeRecord node_at(uint i) { return nodes[i]; }
 uint connectivity_at(uint k) { return connectivity[k]; }
 vec4 table_entry(uint i) { return tf[i]; }
+vec4 sigma_moment(uint k) { return moments[k]; }
 
 #include "shared/table_body.h"
 #include "shared/cell_particle_body.h"

@@ -16,11 +16,13 @@ layout(std430, binding = 3) readonly buffer Counts { CellCount counts[]; };
 layout(std430, binding = 4) writeonly buffer Prefix { uint prefix[]; };
 layout(std430, binding = 5) writeonly buffer Blocks { uint blocks[]; };
 layout(std430, binding = 6) buffer Counters { RenderCounters counters; };
+layout(std430, binding = 7) readonly buffer Moments { vec4 moments[]; };
 layout(push_constant) uniform Push { PassConstants pass; };
 
 NodeRecord node_at(uint i) { return nodes[i]; }
 uint connectivity_at(uint k) { return 0u; }
 vec4 table_entry(uint i) { return tf[i]; }
+vec4 sigma_moment(uint k) { return moments[k]; }
 
 #include "shared/table_body.h"
 #include "shared/cell_particle_body.h"

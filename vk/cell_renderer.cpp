@@ -24,10 +24,10 @@ double seconds_since(std::chrono::steady_clock::time_point start) {
 core::Result<std::unique_ptr<CellRenderer>> CellRenderer::create(Device& device, const core::CellParticles& particles) {
   std::unique_ptr<CellRenderer> r(new CellRenderer());
   PBVR_ASSIGN_OR_RETURN(r->projector_, Projector::create(device));
-  PBVR_ASSIGN_OR_RETURN(r->count_, create_compute_pipeline(device, shaders::cell_count, 6, sizeof(gpu::PassConstants)));
-  PBVR_ASSIGN_OR_RETURN(r->rep_count_, create_compute_pipeline(device, shaders::cell_rep_count, 7, sizeof(gpu::PassConstants)));
+  PBVR_ASSIGN_OR_RETURN(r->count_, create_compute_pipeline(device, shaders::cell_count, 7, sizeof(gpu::PassConstants)));
+  PBVR_ASSIGN_OR_RETURN(r->rep_count_, create_compute_pipeline(device, shaders::cell_rep_count, 8, sizeof(gpu::PassConstants)));
   PBVR_ASSIGN_OR_RETURN(r->scan_blocks_, create_compute_pipeline(device, shaders::cell_scan_blocks, 2, sizeof(gpu::PassConstants)));
-  PBVR_ASSIGN_OR_RETURN(r->generate_, create_compute_pipeline(device, shaders::cell_generate, 11, sizeof(gpu::PassConstants)));
+  PBVR_ASSIGN_OR_RETURN(r->generate_, create_compute_pipeline(device, shaders::cell_generate, 12, sizeof(gpu::PassConstants)));
   PBVR_ASSIGN_OR_RETURN(r->nodes_, device_buffer(device, particles.nodes));
   PBVR_ASSIGN_OR_RETURN(r->cells_, device_buffer(device, particles.cells));
   PBVR_ASSIGN_OR_RETURN(r->connectivity_, device_buffer(device, particles.connectivity));
@@ -67,7 +67,9 @@ core::Status CellRenderer::set_transfer_function(const core::TransferTable& tabl
 core::Status CellRenderer::count(const gpu::RenderParams& params, double* seconds) {
   const auto started = std::chrono::steady_clock::now();
   std::memcpy(projector_->params().mapped, &params, sizeof params);
-  const Buffer* buffers[] = {&projector_->params(), &projector_->table_buffer(), &nodes_, &cells_, &connectivity_, &counts_};
+  const auto& table = projector_->table();
+  PBVR_ASSIGN_OR_RETURN(moments_, device_buffer(projector_->device(), core::sigma_moments(table.entries, table.lo, table.hi, params.dt)));
+  const Buffer* buffers[] = {&projector_->params(), &projector_->table_buffer(), &nodes_, &cells_, &connectivity_, &counts_, &moments_};
   PBVR_TRY(submit_and_wait(projector_->device(), [&](VkCommandBuffer cmd) {
     dispatch_items(projector_->device(), cmd, count_, buffers, gpu::PassConstants{}, cell_count_);
     compute_barrier(cmd);
@@ -106,10 +108,11 @@ core::Result<core::Image> CellRenderer::render(const core::Camera& camera, const
   }
   params.cell_radius = static_cast<float>(radius);
   const Buffer* count_buffers[] = {&projector_->params(), &projector_->table_buffer(), &nodes_, &counts_, &prefix_, &blocks_,
-                                   &projector_->counters()};
+                                   &projector_->counters(), &moments_};
   const Buffer* scan_buffers[] = {&blocks_, &dispatch_};
   const Buffer* generate_buffers[] = {&projector_->params(), &projector_->table_buffer(), &nodes_, &cells_, &connectivity_,
-                                      &counts_, &prefix_, &blocks_, &dispatch_, &projector_->samples(), &projector_->counters()};
+                                      &counts_, &prefix_, &blocks_, &dispatch_, &projector_->samples(), &projector_->counters(),
+                                      &moments_};
   const auto cell_total = static_cast<std::uint32_t>(cell_count_);
   const auto blocks = static_cast<std::uint32_t>((cell_count_ + PBVR_SCAN_SIZE - 1) / PBVR_SCAN_SIZE);
   Device& device = projector_->device();

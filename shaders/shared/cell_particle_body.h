@@ -37,15 +37,23 @@ PBVR_SHARED CellNodes load_cell(CellParticleRecord c) {
   CellNodes n;
   n.type = int(c.type);
   n.count = nodes_per_type(n.type);
-  uint last = c.first + uint(n.count) - 1u;
+  // Unused corners repeat the first (their shape weights are 0); reads stop at the cell's count.
   NodeRecord q0 = node_at(connectivity_at(c.first));
-  NodeRecord q1 = node_at(connectivity_at(min(c.first + 1u, last)));
-  NodeRecord q2 = node_at(connectivity_at(min(c.first + 2u, last)));
-  NodeRecord q3 = node_at(connectivity_at(min(c.first + 3u, last)));
-  NodeRecord q4 = node_at(connectivity_at(min(c.first + 4u, last)));
-  NodeRecord q5 = node_at(connectivity_at(min(c.first + 5u, last)));
-  NodeRecord q6 = node_at(connectivity_at(min(c.first + 6u, last)));
-  NodeRecord q7 = node_at(connectivity_at(min(c.first + 7u, last)));
+  NodeRecord q1 = node_at(connectivity_at(c.first + 1u));
+  NodeRecord q2 = node_at(connectivity_at(c.first + 2u));
+  NodeRecord q3 = node_at(connectivity_at(c.first + 3u));
+  NodeRecord q4 = q0;
+  NodeRecord q5 = q0;
+  NodeRecord q6 = q0;
+  NodeRecord q7 = q0;
+  if (n.count > 4) {
+    q4 = node_at(connectivity_at(c.first + 4u));
+    if (n.count > 5) q5 = node_at(connectivity_at(c.first + 5u));
+    if (n.count > 6) {
+      q6 = node_at(connectivity_at(c.first + 6u));
+      q7 = node_at(connectivity_at(c.first + 7u));
+    }
+  }
   n.p0 = pbvr_vec3(q0.x, q0.y, q0.z);
   n.p1 = pbvr_vec3(q1.x, q1.y, q1.z);
   n.p2 = pbvr_vec3(q2.x, q2.y, q2.z);
@@ -63,12 +71,6 @@ PBVR_SHARED CellNodes load_cell(CellParticleRecord c) {
   n.s6 = q6.scalar;
   n.s7 = q7.scalar;
   return n;
-}
-
-PBVR_SHARED pbvr_vec3 cell_world(CellNodes c, pbvr_vec3 pc) {
-  ShapeWeights w = shape_weights(c.type, pc);
-  return w.n[0] * c.p0 + w.n[1] * c.p1 + w.n[2] * c.p2 + w.n[3] * c.p3 + w.n[4] * c.p4 + w.n[5] * c.p5 + w.n[6] * c.p6 +
-         w.n[7] * c.p7;
 }
 
 PBVR_SHARED pbvr_real cell_scalar(CellNodes c, pbvr_vec3 pc) {
@@ -223,7 +225,8 @@ PBVR_SHARED pbvr_real sigma_max_over(pbvr_real lo, pbvr_real hi) {
   pbvr_real last = pbvr_real(params.table_size - 1u);
   int k0 = int(ceil(clamp((lo - params.table_lo) / span, pbvr_real(0.0), pbvr_real(1.0)) * last));
   int k1 = int(floor(clamp((hi - params.table_lo) / span, pbvr_real(0.0), pbvr_real(1.0)) * last));
-  for (int k = k0; k <= k1; ++k) m = max(m, sigma_at(table_node(uint(k))));
+  for (int k = k0; k <= k1; ++k) m = max(m, sigma_moment(uint(min(k, int(params.table_size) - 2))).w);
+  if (k1 >= int(params.table_size) - 1) m = max(m, sigma_at(params.table_hi));
   return m;
 }
 
@@ -238,9 +241,17 @@ PBVR_SHARED pbvr_real gauss_piece(pbvr_real from, pbvr_real to, pbvr_real t0, pb
                        pbvr_real(5.0 / 9.0) * sigma_at(sr) * bspline2(sr, t0, t1, t2, t3, j));
 }
 
+// Integral of sigma(s) f(s) ds over [from, to] inside one knot interval j, where sigma is
+// constant (outside the table's range) or the whole of [from, to] lies in one table segment.
+PBVR_SHARED pbvr_real direct_piece(pbvr_real from, pbvr_real to, pbvr_real t0, pbvr_real t1, pbvr_real t2, pbvr_real t3, int j) {
+  return to > from ? gauss_piece(from, to, t0, t1, t2, t3, j) : pbvr_real(0.0);
+}
+
 PBVR_SHARED pbvr_real tet_sigma_integral(pbvr_real t0, pbvr_real t1, pbvr_real t2, pbvr_real t3) {
-  // Integral of sigma(s) f(s) ds, f = 3 N(s) / (t3 - t0) the density of S, piece by piece between
-  // the knots and the table nodes (alpha is linear between nodes, constant outside the table).
+  // Integral of sigma(s) f(s) ds, f = 3 N(s) / (t3 - t0) the density of S. Per knot interval:
+  // Gauss-Legendre on the partial table segments at its ends (and outside the table, where alpha
+  // is constant), and on every whole segment in between the segment's precomputed moments of
+  // sigma times the quadratic f there (exact: f is quadratic on a knot interval).
   pbvr_real span = params.table_hi - params.table_lo;
   pbvr_real last = pbvr_real(params.table_size - 1u);
   pbvr_real total = pbvr_real(0.0);
@@ -248,20 +259,36 @@ PBVR_SHARED pbvr_real tet_sigma_integral(pbvr_real t0, pbvr_real t1, pbvr_real t
     pbvr_real a = j == 0 ? t0 : (j == 1 ? t1 : t2);
     pbvr_real b = j == 0 ? t1 : (j == 1 ? t2 : t3);
     if (!(b > a)) continue;
-    pbvr_real from = a;
-    if (span > pbvr_real(0.0) && b > params.table_lo && a < params.table_hi) {
-      // The first table node at or above a.
-      int k = int(ceil(clamp((a - params.table_lo) / span, pbvr_real(0.0), pbvr_real(1.0)) * last));
-      for (; k <= int(params.table_size) - 1; ++k) {
-        pbvr_real node = table_node(uint(k));
-        if (!(node < b)) break;
-        if (node > from) {
-          total += gauss_piece(from, node, t0, t1, t2, t3, j);
-          from = node;
-        }
-      }
+    if (!(span > pbvr_real(0.0)) || !(b > params.table_lo) || !(a < params.table_hi)) {
+      total += direct_piece(a, b, t0, t1, t2, t3, j);
+      continue;
     }
-    total += gauss_piece(from, b, t0, t1, t2, t3, j);
+    // Below and above the table: constant alpha.
+    total += direct_piece(a, min(b, params.table_lo), t0, t1, t2, t3, j);
+    total += direct_piece(max(a, params.table_hi), b, t0, t1, t2, t3, j);
+    pbvr_real from = max(a, params.table_lo);
+    pbvr_real to = min(b, params.table_hi);
+    int first = min(int(floor((from - params.table_lo) / span * last)), int(params.table_size) - 2);
+    int final_segment = min(int(floor((to - params.table_lo) / span * last)), int(params.table_size) - 2);
+    if (first == final_segment) {
+      total += direct_piece(from, to, t0, t1, t2, t3, j);
+      continue;
+    }
+    total += direct_piece(from, table_node(uint(first + 1)), t0, t1, t2, t3, j);
+    total += direct_piece(table_node(uint(final_segment)), to, t0, t1, t2, t3, j);
+    pbvr_real f_left = bspline2(table_node(uint(first + 1)), t0, t1, t2, t3, j);
+    for (int k = first + 1; k < final_segment; ++k) {
+      pbvr_real x0 = table_node(uint(k));
+      pbvr_real x1 = table_node(uint(k + 1));
+      pbvr_real f_mid = bspline2(pbvr_real(0.5) * (x0 + x1), t0, t1, t2, t3, j);
+      pbvr_real f_right = bspline2(x1, t0, t1, t2, t3, j);
+      // f on the segment as e0 + e1 w + e2 w^2, w in [0, 1].
+      pbvr_real e2 = pbvr_real(2.0) * (f_left - pbvr_real(2.0) * f_mid + f_right);
+      pbvr_real e1 = f_right - f_left - e2;
+      pbvr_vec4 m = sigma_moment(uint(k));
+      total += f_left * m.x + e1 * m.y + e2 * m.z;
+      f_left = f_right;
+    }
   }
   return total * pbvr_real(3.0) / (t3 - t0);
 }
@@ -370,8 +397,13 @@ PBVR_SHARED CellParticle cell_particle(CellNodes c, CellParticleRecord rec, Cell
   d.stream = random_draw(random_stream(cell, repetition, params.seed), index + 1u);
   d.next = 0u;
   pbvr_vec3 pc = cell_particle_position(c, rec, count, d);
+  // Position and scalar from one evaluation of the shape functions.
+  ShapeWeights w = shape_weights(c.type, pc);
   CellParticle p;
-  p.center = cell_world(c, pc);
-  p.scalar = params.cell_field != 0u ? rec.scalar : cell_scalar(c, pc);
+  p.center = w.n[0] * c.p0 + w.n[1] * c.p1 + w.n[2] * c.p2 + w.n[3] * c.p3 + w.n[4] * c.p4 + w.n[5] * c.p5 + w.n[6] * c.p6 +
+             w.n[7] * c.p7;
+  p.scalar = params.cell_field != 0u ? rec.scalar
+                                     : w.n[0] * c.s0 + w.n[1] * c.s1 + w.n[2] * c.s2 + w.n[3] * c.s3 + w.n[4] * c.s4 + w.n[5] * c.s5 +
+                                           w.n[6] * c.s6 + w.n[7] * c.s7;
   return p;
 }

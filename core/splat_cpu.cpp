@@ -76,14 +76,17 @@ std::optional<Particle> NodeKernel::particle(std::uint32_t node, std::uint32_t r
   return Particle{p.center, p.radius};
 }
 
-bool NodeKernel::splat(const Particle& particle, std::uint32_t payload, std::atomic<std::uint64_t>* samples) const {
-  const auto f = k_->footprint(particle.center, particle.radius);
+namespace {
+
+// splat.glsl on the host: the footprint, then an atomic min of (depth, payload) per covered sample.
+bool splat_into(kernel::Kernel& k, glm::vec3 center, float radius, std::uint32_t payload, std::atomic<std::uint64_t>* samples) {
+  const auto f = k.footprint(center, radius);
   if (f.culled) return false;
   const std::uint64_t value = (std::uint64_t{std::bit_cast<std::uint32_t>(f.depth)} << 32) | payload;
-  const std::size_t row = std::size_t{k_->params.width} * k_->params.subpixel;
+  const std::size_t row = std::size_t{k.params.width} * k.params.subpixel;
   for (int y = f.y0; y <= f.y1; ++y) {
     for (int x = f.x0; x <= f.x1; ++x) {
-      if (!k_->covers(f, x, y)) continue;
+      if (!k.covers(f, x, y)) continue;
       std::atomic<std::uint64_t>& s = samples[static_cast<std::size_t>(y) * row + static_cast<std::size_t>(x)];
       std::uint64_t old = s.load(std::memory_order_relaxed);
       while (value < old && !s.compare_exchange_weak(old, value, std::memory_order_relaxed)) {
@@ -91,6 +94,12 @@ bool NodeKernel::splat(const Particle& particle, std::uint32_t payload, std::ato
     }
   }
   return true;
+}
+
+}  // namespace
+
+bool NodeKernel::splat(const Particle& particle, std::uint32_t payload, std::atomic<std::uint64_t>* samples) const {
+  return splat_into(*k_, particle.center, particle.radius, payload, samples);
 }
 
 CellKernel::CellKernel(const CellParticles& mesh, const std::vector<glm::vec4>& table, const gpu::RenderParams& params)
@@ -110,6 +119,10 @@ std::pair<glm::vec3, float> CellKernel::particle(const gpu::CellCount& count, st
   const auto& rec = k_->cells[cell];
   const auto p = k_->cell_particle(k_->load_cell(rec), rec, count, cell, repetition, index);
   return {p.center, p.scalar};
+}
+
+bool CellKernel::splat(glm::vec3 center, float scalar, std::atomic<std::uint64_t>* samples) const {
+  return splat_into(*k_, center, k_->params.cell_radius, k_->pack_color(glm::vec3(k_->tf_lookup(scalar))), samples);
 }
 
 }  // namespace pbvr::core

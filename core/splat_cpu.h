@@ -60,6 +60,9 @@ class CellKernel {
   std::uint32_t particles(const gpu::CellCount& count, std::uint32_t cell, std::uint32_t repetition) const;
   std::pair<glm::vec3, float> particle(const gpu::CellCount& count, std::uint32_t cell, std::uint32_t repetition,
                                        std::uint32_t index) const;
+  // Splats a particle (radius params.cell_radius, the TF colour of `scalar`) as cell_generate.comp
+  // does; false when it was culled.
+  bool splat(glm::vec3 center, float scalar, std::atomic<std::uint64_t>* samples) const;
 
  private:
   std::vector<glm::vec4> moments_;

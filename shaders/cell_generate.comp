@@ -1,8 +1,9 @@
 #version 460
 // Process 2, per repetition, step 3 of 3: one thread per particle (dispatched indirectly with
-// the repetition's count) finds its cell by binary search over the block offsets and the
-// in-block prefixes, places the particle with the configured sampler from (cell, repetition,
-// index, seed) and splats it into the pass's sample buffer of this repetition. Every thread has a particle, so no lane idles on empty cells.
+// the repetition's count) finds its cell by binary search over the run offsets and the in-run
+// prefixes, places the particle with the configured sampler from (cell, repetition, index, seed)
+// and splats it into the pass's sample buffer of this repetition. Every thread has a particle,
+// so no lane idles on empty cells.
 #extension GL_GOOGLE_include_directive : require
 #extension GL_EXT_shader_explicit_arithmetic_types_int64 : require
 #extension GL_EXT_shader_atomic_int64 : require
@@ -39,19 +40,19 @@ vec4 sigma_moment(uint k) { return moments[k]; }
 void main() {
   uint particle = gl_GlobalInvocationID.y * gl_NumWorkGroups.x * gl_WorkGroupSize.x + gl_GlobalInvocationID.x;
   if (particle >= dispatch[3]) return;
-  // The last block whose offset is <= particle, then the last cell in it whose prefix is.
-  uint block_count = (pass.item_count + uint(PBVR_SCAN_SIZE) - 1u) / uint(PBVR_SCAN_SIZE);
-  uint lo = 0u, hi = block_count - 1u;
+  // The last run whose offset is <= particle, then the last cell in it whose prefix is.
+  uint run_count = (pass.item_count + uint(PBVR_CELL_RUN) - 1u) / uint(PBVR_CELL_RUN);
+  uint lo = 0u, hi = run_count - 1u;
   while (lo < hi) {
     uint mid = (lo + hi + 1u) / 2u;
     if (blocks[mid] <= particle) lo = mid;
     else hi = mid - 1u;
   }
-  uint block = lo;
-  uint local = particle - blocks[block];
-  uint first = block * uint(PBVR_SCAN_SIZE);
+  uint run = lo;
+  uint local = particle - blocks[run];
+  uint first = run * uint(PBVR_CELL_RUN);
   lo = first;
-  hi = min(first + uint(PBVR_SCAN_SIZE), pass.item_count) - 1u;
+  hi = min(first + uint(PBVR_CELL_RUN), pass.item_count) - 1u;
   while (lo < hi) {
     uint mid = (lo + hi + 1u) / 2u;
     if (prefix[mid] <= local) lo = mid;

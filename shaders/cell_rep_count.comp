@@ -1,14 +1,14 @@
 #version 460
 // Process 2, per repetition, step 1 of 3: each cell's particle count (randomised rounding,
-// shared/cell_particle_body.h), and its exclusive prefix within its block of PBVR_SCAN_SIZE
-// cells; the block's total goes to `blocks`.
+// shared/cell_particle_body.h) and its exclusive prefix within its run of PBVR_CELL_RUN cells,
+// one thread per run; the run's total goes to `blocks`.
 #extension GL_GOOGLE_include_directive : require
 
 #include "shared/limits.h"
 #include "shared/records.h"
 #include "method.glsl"
 
-layout(local_size_x = PBVR_SCAN_SIZE) in;
+layout(local_size_x = PBVR_WORKGROUP_SIZE) in;
 layout(std430, binding = 0) readonly buffer Params { RenderParams params; };
 layout(std430, binding = 1) readonly buffer Table { vec4 tf[]; };
 layout(std430, binding = 2) readonly buffer Nodes { NodeRecord nodes[]; };
@@ -26,20 +26,21 @@ vec4 sigma_moment(uint k) { return moments[k]; }
 
 #include "shared/table_body.h"
 #include "shared/cell_particle_body.h"
-#include "scan.glsl"
 
 void main() {
-  uint cell = gl_GlobalInvocationID.x;
-  uint n = 0u;
-  if (cell < pass.item_count) {
+  uint run = gl_GlobalInvocationID.x;
+  uint first = run * uint(PBVR_CELL_RUN);
+  if (first >= pass.item_count) return;
+  uint end = min(first + uint(PBVR_CELL_RUN), pass.item_count);
+  uint total = 0u;
+  for (uint cell = first; cell < end; ++cell) {
+    prefix[cell] = total;
     CellCount count = counts[cell];
     if (count.sigma_volume > 0.0) {
-      n = cell_particle_count(count, cell, pass.repetition_base);
+      uint n = cell_particle_count(count, cell, pass.repetition_base);
       if (n == params.max_per_cell) atomicAdd(counters.capped, 1u);
+      total += n;
     }
   }
-  uint total;
-  uint before = workgroup_exclusive_scan(n, total);
-  if (cell < pass.item_count) prefix[cell] = before;
-  if (gl_LocalInvocationID.x == 0u) blocks[gl_WorkGroupID.x] = total;
+  blocks[run] = total;
 }

@@ -34,13 +34,13 @@ core::Result<std::unique_ptr<CellRenderer>> CellRenderer::create(Device& device,
   PBVR_ASSIGN_OR_RETURN(r->counts_, create_buffer(device, particles.cells.size() * sizeof(gpu::CellCount),
                                                   VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, MemoryUse::device));
   r->cell_count_ = particles.cells.size();
-  if (r->cell_count_ > std::uint64_t{device.caps.max_workgroup_count[0]} * PBVR_SCAN_SIZE) {
+  const std::uint64_t runs = (r->cell_count_ + PBVR_CELL_RUN - 1) / PBVR_CELL_RUN;
+  if (runs > std::uint64_t{device.caps.max_workgroup_count[0]} * PBVR_WORKGROUP_SIZE || r->cell_count_ > 0xFFFFFFFFu) {
     return error(Code::unsupported, cat(r->cell_count_, " cells exceed one count dispatch (", device.caps.max_workgroup_count[0], " x ",
-                                        PBVR_SCAN_SIZE, ")"));
+                                        PBVR_WORKGROUP_SIZE, " x ", PBVR_CELL_RUN, ")"));
   }
-  const std::uint64_t blocks = (r->cell_count_ + PBVR_SCAN_SIZE - 1) / PBVR_SCAN_SIZE;
   PBVR_ASSIGN_OR_RETURN(r->prefix_, create_buffer(device, r->cell_count_ * 4, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, MemoryUse::device));
-  PBVR_ASSIGN_OR_RETURN(r->blocks_, create_buffer(device, blocks * 4, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, MemoryUse::device));
+  PBVR_ASSIGN_OR_RETURN(r->blocks_, create_buffer(device, runs * 4, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, MemoryUse::device));
   PBVR_ASSIGN_OR_RETURN(r->dispatch_, create_buffer(device, 16, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT,
                                                     MemoryUse::device));
   r->cell_field_ = particles.cell_field;
@@ -114,14 +114,14 @@ core::Result<core::Image> CellRenderer::render(const core::Camera& camera, const
                                       &counts_, &prefix_, &blocks_, &dispatch_, &projector_->samples(), &projector_->counters(),
                                       &moments_};
   const auto cell_total = static_cast<std::uint32_t>(cell_count_);
-  const auto blocks = static_cast<std::uint32_t>((cell_count_ + PBVR_SCAN_SIZE - 1) / PBVR_SCAN_SIZE);
+  const auto runs = static_cast<std::uint32_t>((cell_count_ + PBVR_CELL_RUN - 1) / PBVR_CELL_RUN);
   Device& device = projector_->device();
   auto image = projector_->run(camera, options, params, [&](VkCommandBuffer cmd, const gpu::PassConstants& pass) {
     for (std::uint32_t b = 0; b < pass.reps_in_pass; ++b) {
       const gpu::PassConstants rep{pass.repetition_base + b, 1, 0, cell_total, b};
-      rep_count_.dispatch(device, cmd, count_buffers, &rep, sizeof rep, blocks);
+      rep_count_.dispatch(device, cmd, count_buffers, &rep, sizeof rep, groups_for(runs, PBVR_WORKGROUP_SIZE));
       compute_barrier(cmd);
-      const gpu::PassConstants scan{0, 0, 0, blocks, 0};
+      const gpu::PassConstants scan{0, 0, 0, runs, 0};
       scan_blocks_.dispatch(device, cmd, scan_buffers, &scan, sizeof scan, 1);
       compute_barrier(cmd);
       generate_.dispatch_indirect(device, cmd, generate_buffers, &rep, sizeof rep, dispatch_);

@@ -1,7 +1,7 @@
 // Process 2 on the device: the cell-particle renderer (method.md §4; patent claims 4, 5).
 // create() uploads the cells once. A TF change uploads the table and re-runs the count pass (the
 // integral of sigma over every cell). Every repetition then (1) draws each cell's count afresh
-// (randomised rounding) with its in-block prefix, (2) scans the block totals and writes the
+// (randomised rounding) with its prefix in its run of cells, (2) scans the run totals and writes the
 // repetition's particle count as an indirect dispatch, and (3) generates and splats one particle
 // per thread from (cell, repetition, index, seed): the regeneration the node mode avoids, with
 // nothing stored between repetitions beyond one repetition's per-cell prefixes.

@@ -5,8 +5,11 @@
 // Threads per compute workgroup for 1-D passes.
 #define PBVR_WORKGROUP_SIZE 64
 
-// Threads per workgroup of the prefix-sum passes: cells are counted and scanned in blocks of this
-// many, and the block totals by one workgroup.
+// Threads of the workgroup that scans the block totals of process 2.
 #define PBVR_SCAN_SIZE 256
+
+// Process 2 counts a repetition's particles in runs of this many consecutive cells, one thread
+// per run with a serial prefix (a workgroup scan's barriers cost lavapipe more than the counting).
+#define PBVR_CELL_RUN 16
 
 #endif

@@ -2,6 +2,7 @@
 // the TF change, the particle budget, cell fields, mixed cell types.
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <cmath>
 
 #include <glm/geometric.hpp>
@@ -11,6 +12,7 @@
 #include "core/geometry.h"
 #include "core/io/readers.h"
 #include "core/reference.h"
+#include "core/splat_cpu.h"
 #include "tests/core/test_util.h"
 #include "tests/vk/vk_test_util.h"
 #include "vk/cell_renderer.h"
@@ -180,6 +182,70 @@ TEST_F(CellRenderer, MixedCellTypesHomogeneous) {
     double mean = 0;
     for (std::size_t i = 3; i < img.rgba.size(); i += 4) mean += img.rgba[i] / (64 * 32);
     EXPECT_NEAR(mean, expected, 0.01) << static_cast<int>(sampler);
+  }
+}
+
+// The device and the C++ compile of the same shared sources agree on a mesh of every solid type
+// (tets, hexes, wedges, pyramids): the same counts, the same particles in the same cells (the
+// per-repetition run prefixes and the search that maps a thread to its cell), the same samples.
+// Only samples whose coverage test sits within float round-off of the boundary may differ.
+TEST_F(CellRenderer, AgreesWithItsCpuTwin) {
+  auto loaded = core::io::read_mesh(test::data_file("mfem/tinyzoo/Cycle000000/data.pvtu"));
+  ASSERT_TRUE(loaded.ok());
+  const core::MeshView v = loaded->mesh.view();
+  core::ScalarField s;
+  for (std::int64_t i = 0; i < v.node_count; ++i) s.values.push_back(0.5 + 0.4 * std::sin(3 * v.point(i).x + 2 * v.point(i).y));
+  s.min = 0.1;
+  s.max = 0.9;
+  core::TransferFunction tf = core::builtin_preset("viridis")->rescaled(0.1, 0.9);
+  auto particles = core::build_cell_particles(v, s);
+  ASSERT_TRUE(particles.ok());
+  auto r = vk::CellRenderer::create(device(), *particles);
+  ASSERT_TRUE(r.ok());
+  const core::TransferTable table = core::tabulate(tf);
+  ASSERT_TRUE((*r)->set_transfer_function(table).ok());
+  core::Camera c;
+  c.projection = core::Projection::orthographic;
+  c.eye = {1, 0.5, 3};
+  c.target = {1, 0.5, 0};
+  c.ortho_height = 1.2;
+  c.width = 96;
+  c.height = 64;
+  const int reps = 3;
+  for (vk::Sampler sampler : {vk::Sampler::uniform, vk::Sampler::metropolis}) {
+    vk::CellRenderStats stats;
+    const core::Image gpu = *(*r)->render(c, options(0.25, reps), cells(sampler, 0.8), &stats);
+    gpu::RenderParams p = core::render_params(c, table, options(0.25, reps), 0, reps);
+    p.sampler_kind = static_cast<std::uint32_t>(sampler);
+    p.max_per_cell = vk::CellSettings{}.max_per_cell;
+    p.cell_radius = static_cast<float>(stats.radius);
+    const core::CellKernel kernel(*particles, table.entries, p);
+    std::vector<double> alpha(c.width * c.height, 0.0);
+    std::vector<std::atomic<std::uint64_t>> samples(alpha.size());
+    double sigma_volume = 0.0;
+    std::uint64_t drawn = 0;
+    for (int rep = 0; rep < reps; ++rep) {
+      for (auto& x : samples) x.store(~std::uint64_t{0});
+      for (std::uint32_t e = 0; e < particles->cells.size(); ++e) {
+        const gpu::CellCount count = kernel.count(e);
+        if (rep == 0) sigma_volume += count.sigma_volume;
+        if (!(count.sigma_volume > 0)) continue;
+        const std::uint32_t n = kernel.particles(count, e, static_cast<std::uint32_t>(rep));
+        for (std::uint32_t k = 0; k < n; ++k) {
+          const auto [center, scalar] = kernel.particle(count, e, static_cast<std::uint32_t>(rep), k);
+          drawn += kernel.splat(center, scalar, samples.data()) ? 1 : 0;
+        }
+      }
+      for (std::size_t i = 0; i < samples.size(); ++i) alpha[i] += samples[i].load() != ~std::uint64_t{0} ? 1.0 / reps : 0.0;
+    }
+    EXPECT_NEAR((*r)->sigma_volume(), sigma_volume, 1e-5 * sigma_volume);
+    EXPECT_EQ(stats.drawn, drawn);
+    ASSERT_GT(drawn, 1000u);
+    int differing = 0;
+    for (std::size_t i = 0; i < alpha.size(); ++i) {
+      if (std::abs(alpha[i] - gpu.rgba[4 * i + 3]) > 1e-6) ++differing;
+    }
+    EXPECT_LE(differing, 6) << "of " << alpha.size() << " pixels, sampler " << static_cast<int>(sampler);
   }
 }
 

@@ -29,6 +29,13 @@ add_subdirectory(core)
 add_subdirectory(shaders)
 if(NOT PBVR_CORE_ONLY)
   add_subdirectory(vk)
+  # Fortran, when there is a compiler, for the Fortran module's example and ABI check.
+  include(CheckLanguage)
+  check_language(Fortran)
+  if(CMAKE_Fortran_COMPILER)
+    enable_language(Fortran)
+  endif()
+  add_subdirectory(insitu)
 endif()
 add_subdirectory(examples)
 

@@ -92,12 +92,21 @@ cmd_demo() {
   # A mixed-cell MFEM time step (its elements share no nodes; node mode merges them).
   "$pbvr" render "$DATA/mfem/fichera16/heat.pvd" --step 4 --field T --size 512x512 --repetitions 32 \
     --eye 3,2.5,4 -o "$out/fichera16_step20_node.png" --force
+  # In situ: a heat solver renders every step through libpbvr; after step 10 it rewrites its TF
+  # file (write, rename) and pbvr re-renders that step at once (steering).
+  "$ROOT/build/bin/pbvr_heat" --out "$out/heat" --steps 20 --tf-change-at 10 --force
+  # The saved MFEM series again, through the same adaptor code (replay).
+  "$pbvr" replay "$DATA/mfem/fichera16/heat.pvd" --field T --size 256x256 --repetitions 16 --eye 3,2.5,4 \
+    -o "$out/fichera16_replay" --force
   echo
   echo "demo output in $out:"
   echo "  bluntfin_reference.png / .exr      the reference integral (PNG is sRGB-encoded, EXR linear RGBA + Z)"
   echo "  bluntfin_node_0.png, _1.png (.exr)  node particles, R = 64, before and after the TF change"
   echo "  bluntfin_node.json                  per-phase times and particle counts of that render"
   echo "  fichera16_step20_node.png           the last MFEM time step, node particles"
+  echo "  heat/pbvr.cdb/                      the in-situ run: image/pbvr_0000NN.png per step, pbvr_000010_tf1.png"
+  echo "                                      (the steering re-render), data.csv (Cinema index); heat/pbvr_log.jsonl"
+  echo "  fichera16_replay/pbvr.cdb/          every MFEM step replayed through the adaptor"
 }
 
 cmd_test() {

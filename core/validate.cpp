@@ -65,6 +65,23 @@ Status check_cells(const MeshView& mesh, const std::string& file) {
 
 }  // namespace
 
+Status check_fields(const MeshView& mesh, const std::string& file) {
+  for (const FieldView& f : mesh.fields) {
+    const std::int64_t expected = f.association == Association::node ? mesh.node_count : mesh.cell_count;
+    if (f.components.empty()) {
+      return error(Code::invalid_argument, DataLoc{.file = file, .field = f.name}, "field has no components");
+    }
+    for (const ArrayView& a : f.components) {
+      if (a.count != expected || (a.data == nullptr && expected > 0)) {
+        return error(Code::invalid_argument, DataLoc{.file = file, .field = f.name},
+                     cat(association_name(f.association), " field has ", a.count, " tuples, the mesh has ", expected,
+                         f.association == Association::node ? " nodes" : " cells"));
+      }
+    }
+  }
+  return Status::success();
+}
+
 Status check_structure(const MeshView& mesh, const std::string& file) {
   if (mesh.node_count < 0 || mesh.cell_count < 0) {
     return error(Code::invalid_argument, DataLoc{.file = file}, "negative node or cell count");
@@ -89,19 +106,7 @@ Status check_structure(const MeshView& mesh, const std::string& file) {
     }
   }
   PBVR_TRY(check_cells(mesh, file));
-  for (const FieldView& f : mesh.fields) {
-    const std::int64_t expected = f.association == Association::node ? mesh.node_count : mesh.cell_count;
-    if (f.components.empty()) {
-      return error(Code::invalid_argument, DataLoc{.file = file, .field = f.name}, "field has no components");
-    }
-    for (const ArrayView& a : f.components) {
-      if (a.count != expected || (a.data == nullptr && expected > 0)) {
-        return error(Code::invalid_argument, DataLoc{.file = file, .field = f.name},
-                     cat(association_name(f.association), " field has ", a.count, " tuples, the mesh has ", expected,
-                         f.association == Association::node ? " nodes" : " cells"));
-      }
-    }
-  }
+  PBVR_TRY(check_fields(mesh, file));
   if (!mesh.ghost_cells.empty() && mesh.ghost_cells.count != mesh.cell_count) {
     return error(Code::invalid_argument, DataLoc{.file = file},
                  cat("ghost cell array has ", mesh.ghost_cells.count, " entries, the mesh has ", mesh.cell_count, " cells"));

@@ -27,6 +27,10 @@ inline constexpr double kZeroMeasureTolerance = 1e-12;
 // Structural checks; `file` labels the messages. O(cells + nodes), no allocation.
 Status check_structure(const MeshView& mesh, const std::string& file = {});
 
+// The part of check_structure() about fields: every component present with one value per node
+// (or cell). O(fields): what a step that changes only fields needs checked.
+Status check_fields(const MeshView& mesh, const std::string& file = {});
+
 // A count with the first few ids, so a user can find them.
 struct IdSample {
   static constexpr std::size_t kKept = 8;

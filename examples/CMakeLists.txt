@@ -1,2 +1,8 @@
 add_subdirectory(cli)
+if(NOT PBVR_CORE_ONLY)
+  add_subdirectory(heat)
+  if(CMAKE_Fortran_COMPILER)
+    add_subdirectory(fortran)
+  endif()
+endif()
 add_subdirectory(bench)

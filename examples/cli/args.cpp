@@ -1,5 +1,9 @@
 #include "examples/cli/args.h"
 
+#include <cmath>
+
+#include "core/io/parse.h"
+
 namespace pbvr::cli {
 
 std::optional<std::string> Args::get(std::string_view name) const {
@@ -54,6 +58,26 @@ core::Result<Args> parse_args(std::span<char* const> argv, std::span<const Optio
     }
   }
   return args;
+}
+
+core::Result<int> int_option(const Args& args, const char* name, int fallback, int lo, int hi) {
+  const auto v = args.get(name);
+  if (!v) return fallback;
+  std::int64_t x = 0;
+  if (!core::io::parse_number(*v, x) || x < lo || x > hi) {
+    return core::error(core::Code::invalid_argument, core::cat("--", name, ": '", *v, "' is not an integer in [", lo, ", ", hi, "]"));
+  }
+  return static_cast<int>(x);
+}
+
+core::Result<double> real_option(const Args& args, const char* name, double fallback) {
+  const auto v = args.get(name);
+  if (!v) return fallback;
+  double x = 0;
+  if (!core::io::parse_number(*v, x) || !std::isfinite(x) || x < 0) {
+    return core::error(core::Code::invalid_argument, core::cat("--", name, ": '", *v, "' is not a non-negative number"));
+  }
+  return x;
 }
 
 }  // namespace pbvr::cli

@@ -30,4 +30,9 @@ struct Args {
 
 core::Result<Args> parse_args(std::span<char* const> argv, std::span<const OptionSpec> specs, std::string_view command);
 
+// --name as an integer in [lo, hi], or `fallback` when not given; invalid_argument naming it.
+core::Result<int> int_option(const Args& args, const char* name, int fallback, int lo, int hi);
+// --name as a finite number >= 0, or `fallback` when not given.
+core::Result<double> real_option(const Args& args, const char* name, double fallback);
+
 }  // namespace pbvr::cli

@@ -11,6 +11,7 @@ int run_info(std::span<char* const> args);
 int run_convert(std::span<char* const> args);
 int run_reference(std::span<char* const> args);
 int run_render(std::span<char* const> args);
+int run_replay(std::span<char* const> args);
 int run_compare(std::span<char* const> args);
 int run_devices(std::span<char* const> args);
 

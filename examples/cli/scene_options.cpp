@@ -44,7 +44,7 @@ std::vector<OptionSpec> scene_option_specs() {
           {"eye", true},    {"target", true}, {"up", true},     {"fovy", true},    {"ortho", true}};
 }
 
-core::Result<SceneOptions> scene_options(const Args& args) {
+core::Result<SceneOptions> scene_options(const Args& args, OutputKind output) {
   SceneOptions o;
   if (args.positional.size() != 1) return error(Code::invalid_argument, "expected exactly one input file");
   o.input = args.positional[0];
@@ -87,25 +87,25 @@ core::Result<SceneOptions> scene_options(const Args& args) {
     PBVR_ASSIGN_OR_RETURN(o.background, vec3_option(args, "background"));
   }
   if (args.has("eye")) {
-    PBVR_ASSIGN_OR_RETURN(o.eye, vec3_option(args, "eye"));
+    PBVR_ASSIGN_OR_RETURN(o.camera.eye, vec3_option(args, "eye"));
   }
   if (args.has("target")) {
-    PBVR_ASSIGN_OR_RETURN(o.target, vec3_option(args, "target"));
+    PBVR_ASSIGN_OR_RETURN(o.camera.target, vec3_option(args, "target"));
   }
   if (args.has("up")) {
-    PBVR_ASSIGN_OR_RETURN(o.up, vec3_option(args, "up"));
+    PBVR_ASSIGN_OR_RETURN(o.camera.up, vec3_option(args, "up"));
   }
   if (auto f = args.get("fovy")) {
     PBVR_ASSIGN_OR_RETURN(const auto v, numbers("fovy", *f, 1));
-    o.fovy = v[0];
+    o.camera.fovy = v[0];
   }
   if (auto h = args.get("ortho")) {
     PBVR_ASSIGN_OR_RETURN(const auto v, numbers("ortho", *h, 1));
-    o.ortho = v[0];
+    o.camera.ortho = v[0];
   }
-  if (o.fovy && o.ortho) return error(Code::invalid_argument, "--fovy and --ortho exclude each other");
+  if (o.camera.fovy && o.camera.ortho) return error(Code::invalid_argument, "--fovy and --ortho exclude each other");
   // Refused before anything is loaded or rendered; the writers check again when they rename.
-  const std::size_t images = std::max<std::size_t>(o.tf_specs.size(), 1);
+  const std::size_t images = output == OutputKind::image_file ? std::max<std::size_t>(o.tf_specs.size(), 1) : 0;
   for (std::size_t k = 0; k < images && !o.overwrite; ++k) {
     const auto out_k = numbered_output(o.output, k, images);
     std::error_code ec;
@@ -127,14 +127,7 @@ core::Result<Scene> load_scene(const SceneOptions& o) {
   if (o.field) {
     PBVR_ASSIGN_OR_RETURN(scene.field, core::parse_field_selector(*o.field));
   } else {
-    const core::FieldView* first = nullptr;
-    for (const auto& f : view.fields) {
-      if (f.association == core::Association::node) {
-        first = &f;
-        break;
-      }
-    }
-    if (first == nullptr && !view.fields.empty()) first = &view.fields.front();
+    const core::FieldView* first = core::default_field(view);
     if (first == nullptr) return error(Code::invalid_argument, core::DataLoc{.file = o.input.string()}, "the mesh has no fields to render");
     scene.field = {first->name, core::FieldSelector::kMagnitude};
     scene.notes.push_back(cat("field: ", first->name, " (the first; choose with --field)"));
@@ -149,30 +142,14 @@ core::Result<Scene> load_scene(const SceneOptions& o) {
     std::vector<std::string> notes;
     PBVR_ASSIGN_OR_RETURN(core::TransferFunction tf, core::load_transfer_function(spec, &notes));
     for (auto& n : notes) scene.notes.push_back(cat(spec, ": ", n));
-    const bool builtin = !std::filesystem::exists(spec.substr(0, spec.find('#')));
-    if (o.range) {
-      tf = tf.rescaled((*o.range)[0], (*o.range)[1]);
-    } else if (o.range_from_data || builtin) {
-      if (!(scene.scalar.min < scene.scalar.max)) {
-        return error(Code::invalid_argument, cat("field '", scene.field.to_string(), "' is constant (", scene.scalar.min,
-                                                 "); give --range lo,hi for the transfer function"));
-      }
-      tf = tf.rescaled(scene.scalar.min, scene.scalar.max);
-      if (builtin && !o.range_from_data) {
-        scene.notes.push_back(cat(spec, ": built-in preset fitted to the data range [", scene.scalar.min, ", ", scene.scalar.max, "]"));
-      }
-    }
+    std::string note;
+    PBVR_ASSIGN_OR_RETURN(tf, core::fit_transfer_function(std::move(tf), core::is_builtin_tf_spec(spec), {o.range, o.range_from_data},
+                                                          scene.scalar, scene.field.to_string(), &note));
+    if (!note.empty()) scene.notes.push_back(cat(spec, ": ", note));
     scene.tfs.push_back(std::move(tf));
   }
 
-  const core::Bounds bounds = core::bounds(view);
-  scene.camera = core::default_camera(bounds, o.width, o.height, o.ortho ? core::Projection::orthographic : core::Projection::perspective);
-  if (o.eye) scene.camera.eye = *o.eye;
-  if (o.target) scene.camera.target = *o.target;
-  if (o.up) scene.camera.up = *o.up;
-  if (o.fovy) scene.camera.fovy_degrees = *o.fovy;
-  if (o.ortho) scene.camera.ortho_height = *o.ortho;
-  PBVR_TRY(scene.camera.validate());
+  PBVR_ASSIGN_OR_RETURN(scene.camera, core::scene_camera(core::bounds(view), o.width, o.height, o.camera));
   if (o.dt) {
     scene.dt = *o.dt;
   } else {

@@ -11,6 +11,7 @@
 #include "core/camera.h"
 #include "core/io/readers.h"
 #include "core/mesh.h"
+#include "core/scene_setup.h"
 #include "core/transfer_function.h"
 #include "examples/cli/args.h"
 
@@ -32,11 +33,14 @@ struct SceneOptions {
   bool overwrite = false;               // --force
   glm::dvec3 background{0.0};           // --background r,g,b (linear)
   // Camera flags; anything not given comes from the default camera.
-  std::optional<glm::dvec3> eye, target, up;
-  std::optional<double> fovy, ortho;
+  core::CameraOverrides camera;
 };
 
-core::Result<SceneOptions> scene_options(const Args& args);
+// What -o names: one image file (refused when it exists, unless --force), or the directory a
+// command writes a series of outputs into (the command checks those itself).
+enum class OutputKind { image_file, directory };
+
+core::Result<SceneOptions> scene_options(const Args& args, OutputKind output = OutputKind::image_file);
 
 // What the options resolve to on a loaded mesh.
 struct Scene {

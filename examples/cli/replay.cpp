@@ -1,0 +1,129 @@
+// pbvr replay SERIES.pvd [scene options] [--mode node] [--repetitions R] [--subpixel L] [--seed S]
+//   [--steps a:b:c] [--exr] [--device SEL] -o DIR [--force]
+//
+// Re-renders a saved time series (pbvr's own save-data output or another tool's, e.g. MFEM's
+// ParaView output) through the in-situ adaptor, the code path a solver's steps take: the first
+// step fixes camera, dt and TF range; DIR gets the images, the Cinema index and the step log. A
+// step whose mesh equals the previous step's keeps the topology version, so only its scalars go
+// to the device. Coincident nodes are merged as pbvr render does.
+#include <iostream>
+
+#include "core/io/parse.h"
+#include "core/io/readers.h"
+#include "examples/cli/commands.h"
+#include "examples/cli/scene_options.h"
+#include "insitu/adaptor.h"
+
+namespace pbvr::cli {
+
+namespace {
+
+using core::cat;
+using core::Code;
+using core::error;
+
+// "a:b:c" as Python slices the steps 0..count-1 (b exclusive, each part optional); "a" is one step.
+core::Result<std::vector<std::size_t>> parse_steps(const std::optional<std::string>& text, std::size_t count) {
+  std::int64_t part[3] = {0, static_cast<std::int64_t>(count), 1};
+  if (text) {
+    std::vector<std::string> pieces(1);
+    for (const char c : *text) {
+      if (c == ':') pieces.emplace_back();
+      else pieces.back() += c;
+    }
+    if (pieces.size() > 3) return error(Code::invalid_argument, cat("--steps: '", *text, "' is not a:b:c"));
+    for (std::size_t k = 0; k < pieces.size(); ++k) {
+      if (!pieces[k].empty() && !core::io::parse_number(pieces[k], part[k])) {
+        return error(Code::invalid_argument, cat("--steps: '", pieces[k], "' is not a step number"));
+      }
+    }
+    if (pieces.size() == 1) part[1] = part[0] + 1;
+  }
+  if (part[0] < 0 || part[2] < 1 || part[0] >= static_cast<std::int64_t>(count)) {
+    return error(Code::invalid_argument, cat("--steps: ", text.value_or(""), " selects no step of the series' ", count));
+  }
+  std::vector<std::size_t> steps;
+  for (std::int64_t k = part[0]; k < std::min<std::int64_t>(part[1], static_cast<std::int64_t>(count)); k += part[2]) {
+    steps.push_back(static_cast<std::size_t>(k));
+  }
+  return steps;
+}
+
+bool same_geometry(const core::Mesh& a, const core::Mesh& b) {
+  return a.points.type == b.points.type && a.points.bytes == b.points.bytes && a.cell_types == b.cell_types &&
+         a.offsets == b.offsets && a.connectivity == b.connectivity && a.ghost_cells == b.ghost_cells;
+}
+
+core::Result<insitu::Options> replay_options(const Args& args, const SceneOptions& scene) {
+  insitu::Options o;
+  const std::string mode = args.get("mode").value_or("node");
+  if (mode != "node" && mode != "cell") return error(Code::invalid_argument, cat("--mode: '", mode, "' is neither node nor cell"));
+  o.mode = mode == "node" ? insitu::Mode::node : insitu::Mode::cell;
+  if (scene.tf_specs.size() > 1) return error(Code::invalid_argument, "replay takes one --tf (edit the file to steer)");
+  if (!scene.tf_specs.empty()) o.tf = scene.tf_specs.front();
+  o.output_dir = scene.output;
+  o.field = scene.field;
+  o.width = scene.width;
+  o.height = scene.height;
+  o.camera = scene.camera;
+  o.range = {scene.range, scene.range_from_data};
+  o.dt = scene.dt;
+  o.background = scene.background;
+  o.overwrite = scene.overwrite;
+  o.exr = args.has("exr");
+  o.device = args.get("device").value_or("");
+  PBVR_ASSIGN_OR_RETURN(o.repetitions, int_option(args, "repetitions", 16, 1, 1 << 20));
+  PBVR_ASSIGN_OR_RETURN(o.subpixel_level, int_option(args, "subpixel", 1, 1, 8));
+  PBVR_ASSIGN_OR_RETURN(const int seed, int_option(args, "seed", 0, 0, 2147483647));
+  o.seed = static_cast<std::uint32_t>(seed);
+  // A replay has no "between steps": the TF file is read at every step, no watcher thread.
+  o.steering_interval_s.reset();
+  // Every step is tried; only a broken series stops the replay (below).
+  o.max_failures = 1 << 30;
+  return o;
+}
+
+}  // namespace
+
+int run_replay(std::span<char* const> argv) {
+  std::vector<OptionSpec> specs = scene_option_specs();
+  for (const char* value : {"mode", "repetitions", "subpixel", "seed", "steps", "device"}) specs.push_back({value, true});
+  specs.push_back({"exr", false});
+  auto args = parse_args(argv, specs, "replay");
+  if (!args.ok()) return report_failure(args.status().message);
+  if (args->has("step")) return report_failure("--step: replay takes --steps a:b:c");
+  auto scene = scene_options(*args, OutputKind::directory);
+  if (!scene.ok()) return report_failure(scene.status().message);
+  if (!core::io::is_series(scene->input)) return report_failure(cat(scene->input.string(), ": replay reads a .pvd series"));
+  auto series = core::io::read_series(scene->input);
+  if (!series.ok()) return report_failure(series.status().message);
+  auto steps = parse_steps(args->get("steps"), series->steps.size());
+  if (!steps.ok()) return report_failure(steps.status().message);
+  auto options = replay_options(*args, *scene);
+  if (!options.ok()) return report_failure(options.status().message);
+  auto adaptor = insitu::Adaptor::create(std::move(options).value());
+  if (!adaptor.ok()) return report_failure(adaptor.status().message);
+
+  std::optional<core::Mesh> previous;
+  std::int64_t version = 0;
+  std::size_t failed = 0;
+  for (const std::size_t k : *steps) {
+    auto loaded = core::io::read_series_step(*series, k);
+    if (!loaded.ok()) return report_failure(loaded.status().message);
+    if (!previous || !same_geometry(*previous, loaded->mesh)) ++version;
+    previous = std::move(loaded->mesh);
+    const insitu::StepInput step{previous->view(), version, {}, static_cast<std::int64_t>(k), series->steps[k].time, 0.0};
+    if (auto s = (*adaptor)->execute(step); !s.ok()) {
+      ++failed;
+      std::cerr << "pbvr: " << scene->input.string() << ": " << s.message << "\n";
+      continue;
+    }
+    std::cout << "step " << k << " (time " << series->steps[k].time << ") rendered\n";
+  }
+  const insitu::Stats stats = (*adaptor)->stats();
+  std::cout << "replayed " << stats.renders << " of " << steps->size() << " steps (" << stats.mesh_setups << " mesh setups) into "
+            << (scene->output / "pbvr.cdb").string() << "\n";
+  return failed == 0 ? 0 : report_failure(cat(failed, " of ", steps->size(), " steps failed"));
+}
+
+}  // namespace pbvr::cli

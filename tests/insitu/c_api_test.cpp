@@ -1,0 +1,161 @@
+// The C ABI through libpbvr.so, as a solver calls it: plain arrays, status codes, last_error,
+// pbvr_about's counters. 48x48 images, R = 2, validation on.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "core/generate.h"
+#include "insitu/pbvr.hpp"
+#include "tests/core/test_util.h"
+
+namespace {
+
+using pbvr::test::TempDir;
+
+// A solver's arrays: the 2x2x2 box in tetrahedra, interleaved float64 coordinates, int64
+// connectivity, a node field "T" it updates each step.
+struct Solver {
+  std::vector<double> xyz;
+  std::vector<std::int64_t> tets;
+  std::vector<double> t;
+
+  Solver() {
+    const pbvr::core::Mesh m = pbvr::core::box_mesh({2, 2, 2}, glm::dvec3(0.0), glm::dvec3(1.0), pbvr::core::BoxCells::tetrahedra);
+    xyz.assign(m.points.data_as<double>(), m.points.data_as<double>() + 3 * m.node_count());
+    tets = m.connectivity;
+    advance(0);
+  }
+  std::int64_t nodes() const { return static_cast<std::int64_t>(xyz.size() / 3); }
+  std::int64_t cells() const { return static_cast<std::int64_t>(tets.size() / 4); }
+  void advance(int step) {
+    t.resize(xyz.size() / 3);
+    for (std::size_t i = 0; i < t.size(); ++i) t[i] = 0.5 + 0.5 * std::sin(xyz[3 * i] * 3.0 + xyz[3 * i + 1] + 0.4 * step);
+  }
+  pbvr::Mesh mesh() {
+    pbvr::Mesh m;
+    m.interleaved_coords(xyz.data(), nodes()).cells(PBVR_SHAPE_TET, tets.data(), cells(), 4).node_field("T", t.data()).topology_version(1);
+    return m;
+  }
+};
+
+pbvr_options small_options(const std::string& dir) {
+  pbvr_options o = PBVR_OPTIONS_INIT;
+  o.output_dir = dir.c_str();
+  o.width = o.height = 48;
+  o.repetitions = 2;
+  o.validation = 1;
+  o.steering_interval_s = -1.0;
+  return o;
+}
+
+nlohmann::json about(const pbvr::Adaptor& a) { return nlohmann::json::parse(a.about()); }
+
+TEST(CApi, SolverLoopRendersEveryStepAndSetsTheMeshUpOnce) {
+  TempDir dir;
+  const std::string out = (dir / "run").string();
+  pbvr::Adaptor adaptor(small_options(out));
+  ASSERT_EQ(adaptor.status(), PBVR_OK) << adaptor.last_error();
+  Solver solver;
+  for (int step = 0; step < 3; ++step) {
+    solver.advance(step);
+    pbvr::Mesh mesh = solver.mesh();
+    ASSERT_EQ(adaptor.execute(mesh, step, 0.1 * step, 0.02), PBVR_OK) << adaptor.last_error();
+  }
+  const auto stats = about(adaptor)["stats"];
+  EXPECT_EQ(stats["renders"], 3);
+  EXPECT_EQ(stats["mesh_setups"], 1);
+  EXPECT_EQ(stats["scalar_updates"], 2);
+  EXPECT_EQ(stats["validation_messages"], 0);
+  EXPECT_FALSE(about(adaptor)["device"].get<std::string>().empty());
+  EXPECT_TRUE(std::filesystem::exists(dir / "run/pbvr.cdb/image/pbvr_000002.png"));
+  EXPECT_STREQ(pbvr_last_error(adaptor.get()), "");
+}
+
+TEST(CApi, AboutTheLibraryNeedsNoHandle) {
+  const auto about = nlohmann::json::parse(pbvr_about(nullptr));
+  EXPECT_EQ(about["abi_version"], PBVR_ABI_VERSION);
+  EXPECT_EQ(about["mpi"], false);
+  EXPECT_EQ(about["shader_build_id"].get<std::string>().size(), 16u);
+  EXPECT_FALSE(about.contains("stats"));
+}
+
+TEST(CApi, FailedInitializeStillGivesAHandleThatSaysWhy) {
+  pbvr_options o = PBVR_OPTIONS_INIT;
+  pbvr_handle* h = nullptr;
+  EXPECT_EQ(pbvr_initialize(&o, &h), PBVR_INVALID_ARGUMENT);
+  ASSERT_NE(h, nullptr);
+  EXPECT_NE(std::string(pbvr_last_error(h)).find("output_dir"), std::string::npos) << pbvr_last_error(h);
+  pbvr_state state = PBVR_STATE_INIT;
+  pbvr_mesh mesh = PBVR_MESH_INIT;
+  EXPECT_EQ(pbvr_execute(h, &mesh, &state), PBVR_INVALID_ARGUMENT);
+  EXPECT_EQ(pbvr_finalize(h), PBVR_OK);
+  EXPECT_EQ(pbvr_initialize(nullptr, &h), PBVR_INVALID_ARGUMENT);
+  EXPECT_EQ(pbvr_finalize(h), PBVR_OK);
+  EXPECT_EQ(pbvr_initialize(&o, nullptr), PBVR_INVALID_ARGUMENT);
+  EXPECT_EQ(pbvr_execute(nullptr, &mesh, &state), PBVR_INVALID_ARGUMENT);
+  EXPECT_EQ(pbvr_finalize(nullptr), PBVR_OK);
+}
+
+TEST(CApi, CellModeIsUnsupportedForNow) {
+  TempDir dir;
+  const std::string out = (dir / "cell").string();
+  pbvr_options o = small_options(out);
+  o.mode = PBVR_MODE_CELL;
+  pbvr::Adaptor adaptor(o);
+  EXPECT_EQ(adaptor.status(), PBVR_UNSUPPORTED);
+  EXPECT_NE(adaptor.last_error().find("mode cell"), std::string::npos) << adaptor.last_error();
+}
+
+TEST(CApi, StructSizeDecidesWhatIsRead) {
+  TempDir dir;
+  const std::string out = (dir / "sizes").string();
+  pbvr_options o = small_options(out);
+  pbvr_handle* h = nullptr;
+  o.struct_size = 8;
+  EXPECT_EQ(pbvr_initialize(&o, &h), PBVR_INVALID_ARGUMENT);
+  EXPECT_NE(std::string(pbvr_last_error(h)).find("struct_size"), std::string::npos);
+  EXPECT_EQ(pbvr_finalize(h), PBVR_OK);
+  // A newer header's larger struct: accepted while its extra fields are zero.
+  std::vector<unsigned char> bigger(sizeof(pbvr_options) + 16, 0);
+  o.struct_size = static_cast<std::uint32_t>(bigger.size());
+  std::memcpy(bigger.data(), &o, sizeof o);
+  bigger[sizeof(pbvr_options) + 3] = 1;
+  EXPECT_EQ(pbvr_initialize(reinterpret_cast<const pbvr_options*>(bigger.data()), &h), PBVR_UNSUPPORTED);
+  EXPECT_EQ(pbvr_finalize(h), PBVR_OK);
+  bigger[sizeof(pbvr_options) + 3] = 0;
+  EXPECT_EQ(pbvr_initialize(reinterpret_cast<const pbvr_options*>(bigger.data()), &h), PBVR_OK) << pbvr_last_error(h);
+  EXPECT_EQ(pbvr_finalize(h), PBVR_OK);
+}
+
+TEST(CApi, BadDescriptionsFailStepsUntilRenderingIsDisabled) {
+  TempDir dir;
+  const std::string out = (dir / "bad").string();
+  pbvr_options o = small_options(out);
+  o.max_failures = 2;
+  pbvr::Adaptor adaptor(o);
+  ASSERT_EQ(adaptor.status(), PBVR_OK) << adaptor.last_error();
+  Solver solver;
+  pbvr::Mesh mesh = solver.mesh();
+  ASSERT_EQ(adaptor.execute(mesh, 0, 0.0), PBVR_OK) << adaptor.last_error();
+  pbvr_mesh broken = *mesh.get();
+  broken.coords[1].data = nullptr;
+  pbvr_state state = PBVR_STATE_INIT;
+  state.cycle = 1;
+  EXPECT_EQ(pbvr_execute(adaptor.get(), &broken, &state), PBVR_INVALID_ARGUMENT);
+  EXPECT_NE(adaptor.last_error().find("mesh.coords[1] (y)"), std::string::npos) << adaptor.last_error();
+  EXPECT_NE(adaptor.last_error().find("step 1"), std::string::npos) << adaptor.last_error();
+  broken = *mesh.get();
+  broken.shape = 42;
+  state.cycle = 2;
+  EXPECT_EQ(pbvr_execute(adaptor.get(), &broken, &state), PBVR_INVALID_ARGUMENT);
+  EXPECT_NE(adaptor.last_error().find("disabled"), std::string::npos) << adaptor.last_error();
+  EXPECT_EQ(adaptor.execute(mesh, 3, 0.3), PBVR_DISABLED);
+  EXPECT_EQ(adaptor.steer(), PBVR_DISABLED);
+  EXPECT_EQ(about(adaptor)["stats"]["disabled"], true);
+}
+
+}  // namespace

@@ -24,11 +24,19 @@ commands:
             [--size WxH] [--dt DT] [--subpixel L] [--tolerance T] [--background r,g,b]
             -o OUT.exr|OUT.png [--force]
                                      render the exact emission-absorption integral (CPU ray caster)
-  render FILE [the reference options] [--mode node] [--repetitions R] [--subpixel L]
-            [--density claim|dual] [--seed S] [--shading] [--radius-cap PX] [--line-radius W]
-            [--line-radius-px P] [--merge-nodes auto|on|off] [--device SEL] [--report FILE.json]
+  render FILE [the reference options] [--mode node|cell] [--repetitions R] [--subpixel L]
+            [--seed S] [--device SEL] [--report FILE.json]
+            node mode: [--density claim|dual] [--shading] [--radius-cap PX] [--line-radius W]
+            [--line-radius-px P] [--merge-nodes auto|on|off]
+            cell mode: [--sampler uniform|metropolis|rejection] [--radius W | --radius-pixels P]
+            [--max-particles N]
                                      particle-based volume rendering on Vulkan; several --tf give
                                      one image per TF (OUT_0, OUT_1, ...), the TF-change path
+  replay SERIES.pvd [--field NAME] [--tf TF.json|PRESET] [--range lo,hi|data] [camera, --size, --dt,
+            --background as for reference] [--mode node] [--repetitions R] [--subpixel L] [--seed S]
+            [--steps a:b:c] [--exr] [--device SEL] -o DIR [--force]
+                                     re-render a time series through the in-situ adaptor: images,
+                                     Cinema index (DIR/pbvr.cdb) and step log as a solver's run
   compare A.exr B.exr [--json]       RMSE and PSNR over linear RGB
   devices [--device SEL]             the Vulkan devices and which one pbvr uses
   help                               this text
@@ -48,6 +56,7 @@ int main(int argc, char** argv) {
     if (command == "convert") return pbvr::cli::run_convert(rest);
     if (command == "reference") return pbvr::cli::run_reference(rest);
     if (command == "render") return pbvr::cli::run_render(rest);
+    if (command == "replay") return pbvr::cli::run_replay(rest);
     if (command == "compare") return pbvr::cli::run_compare(rest);
     if (command == "devices") return pbvr::cli::run_devices(rest);
   } catch (const std::exception& e) {

@@ -27,26 +27,6 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
-core::Result<int> int_option(const Args& args, const char* name, int fallback, int lo, int hi) {
-  const auto v = args.get(name);
-  if (!v) return fallback;
-  std::int64_t x = 0;
-  if (!core::io::parse_number(*v, x) || x < lo || x > hi) {
-    return core::error(core::Code::invalid_argument, core::cat("--", name, ": '", *v, "' is not an integer in [", lo, ", ", hi, "]"));
-  }
-  return static_cast<int>(x);
-}
-
-core::Result<double> real_option(const Args& args, const char* name, double fallback) {
-  const auto v = args.get(name);
-  if (!v) return fallback;
-  double x = 0;
-  if (!core::io::parse_number(*v, x) || !std::isfinite(x) || x < 0) {
-    return core::error(core::Code::invalid_argument, core::cat("--", name, ": '", *v, "' is not a non-negative number"));
-  }
-  return x;
-}
-
 core::Result<vk::RenderOptions> render_options(const Args& args) {
   vk::RenderOptions r;
   PBVR_ASSIGN_OR_RETURN(r.repetitions, int_option(args, "repetitions", 16, 1, 1 << 20));
@@ -102,6 +82,13 @@ int run_render(std::span<char* const> argv) {
   if (!options.ok()) return report_failure(options.status().message);
   const std::string mode = args->get("mode").value_or("node");
   if (mode != "node" && mode != "cell") return report_failure(core::cat("--mode: '", mode, "' is neither node nor cell"));
+  // An option of the other mode is a mistake, not something to ignore silently.
+  const auto node_only = {"density", "shading", "radius-cap", "line-radius", "line-radius-px", "merge-nodes"};
+  const auto cell_only = {"sampler", "radius", "radius-pixels", "max-particles"};
+  for (const char* name : mode == "node" ? cell_only : node_only) {
+    if (args->has(name)) return report_failure(core::cat("--", name, " applies to --mode ", mode == "node" ? "cell" : "node", " only"));
+  }
+  if (args->has("radius") && args->has("radius-pixels")) return report_failure("--radius and --radius-pixels exclude each other");
   auto cell_settings = cell_options(*args);
   if (!cell_settings.ok()) return report_failure(cell_settings.status().message);
   const std::string density_name = args->get("density").value_or("dual");

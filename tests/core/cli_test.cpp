@@ -101,6 +101,19 @@ TEST(CliErrors, UnknownOptionAndCommand) {
   expect_one_line_failure(run_command(cli() + " frobnicate"), "frobnicate");
 }
 
+// Options of the other particle mode are refused before any work, as are bad mode values.
+TEST(CliErrors, RenderModeOptions) {
+  TempDir dir;
+  const std::string base = cli() + " render " + quoted(data_file("vtk/tetraMesh.vtk")) + " -o " + quoted(dir / "x.png");
+  expect_one_line_failure(run_command(base + " --mode voxel"), "--mode: 'voxel' is neither node nor cell");
+  expect_one_line_failure(run_command(base + " --sampler metropolis"), "--sampler applies to --mode cell only");
+  expect_one_line_failure(run_command(base + " --mode cell --density claim"), "--density applies to --mode node only");
+  expect_one_line_failure(run_command(base + " --mode cell --shading"), "--shading applies to --mode node only");
+  expect_one_line_failure(run_command(base + " --mode cell --radius 0.1 --radius-pixels 2"), "--radius and --radius-pixels exclude each other");
+  expect_one_line_failure(run_command(base + " --mode cell --sampler gibbs"), "--sampler: 'gibbs' is not uniform, metropolis or rejection");
+  EXPECT_FALSE(std::filesystem::exists(dir / "x.png"));
+}
+
 TEST(CliErrors, MalformedFiles) {
   TempDir dir;
   const auto garbage = dir / "garbage.vtu";

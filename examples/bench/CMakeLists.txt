@@ -13,4 +13,21 @@ if(NOT PBVR_CORE_ONLY)
   pbvr_target(pbvr_bench_node)
   target_link_libraries(pbvr_bench_node PRIVATE pbvr_bench_util pbvr_vk)
   target_compile_definitions(pbvr_bench_node PRIVATE PBVR_DATA_DIR="${PBVR_DATA_DIR}")
+
+  # Issue 5: the patent's Fig. 3, node against cell particles.
+  add_executable(pbvr_bench_modes modes_bench.cpp)
+  pbvr_target(pbvr_bench_modes)
+  target_link_libraries(pbvr_bench_modes PRIVATE pbvr_bench_util pbvr_vk)
+  target_compile_definitions(pbvr_bench_modes PRIVATE PBVR_DATA_DIR="${PBVR_DATA_DIR}")
+
+  # Issue 4: point rasterisation against the compute splat. Its shaders include the shared bodies
+  # but stay out of the production shader library.
+  pbvr_add_shaders(pbvr_bench_raster_shaders
+    NAMESPACE pbvr::bench::shaders
+    SOURCES raster_particle.vert raster_particle.frag
+    INCLUDE_DIRS "${PROJECT_SOURCE_DIR}/shaders" "${PROJECT_SOURCE_DIR}/shaders/include" "${CMAKE_CURRENT_SOURCE_DIR}")
+  add_executable(pbvr_bench_raster raster_bench.cpp)
+  pbvr_target(pbvr_bench_raster)
+  target_link_libraries(pbvr_bench_raster PRIVATE pbvr_bench_util pbvr_vk pbvr_shaders pbvr_bench_raster_shaders)
+  target_compile_definitions(pbvr_bench_raster PRIVATE PBVR_DATA_DIR="${PBVR_DATA_DIR}")
 endif()

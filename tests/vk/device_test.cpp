@@ -84,6 +84,13 @@ TEST_F(VulkanLayer, OversizedStorageBufferIsAnError) {
   EXPECT_NE(huge.status().message.find("maxStorageBufferRange"), std::string::npos);
 }
 
+// largePoints is switched on exactly where the device offers it.
+TEST_F(VulkanLayer, LargePointsFollowTheDevice) {
+  VkPhysicalDeviceFeatures offered{};
+  vkGetPhysicalDeviceFeatures(device().physical, &offered);
+  EXPECT_EQ(device().caps.large_points, offered.largePoints == VK_TRUE);
+}
+
 // The messenger really reports: a dispatch recorded with no pipeline bound is a validation
 // error (recorded only, never submitted).
 TEST(VulkanValidation, MessagesAreCaught) {

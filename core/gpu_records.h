@@ -15,6 +15,7 @@ static_assert(sizeof(RenderParams) == 40 * 4);
 static_assert(sizeof(CellParticleRecord) == 24);
 static_assert(sizeof(CellCount) == 16);
 static_assert(sizeof(PassConstants) == 20);
-static_assert(sizeof(RenderCounters) == 16);
+static_assert(sizeof(RenderCounters) == 20);
+static_assert(sizeof(LargeParticle) == 32);
 
 }  // namespace pbvr::gpu

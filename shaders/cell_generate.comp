@@ -26,6 +26,7 @@ layout(std430, binding = 9) buffer Samples { uint64_t samples[]; };
 layout(std430, binding = 10) buffer Counters { RenderCounters counters; };
 layout(std430, binding = 11) readonly buffer Moments { vec4 moments[]; };
 layout(push_constant) uniform Push { PassConstants pass; };
+#define PBVR_LARGE_BINDING 12
 
 NodeRecord node_at(uint i) { return nodes[i]; }
 uint connectivity_at(uint k) { return connectivity[k]; }
@@ -62,5 +63,5 @@ void main() {
   uint index = local - prefix[cell];
   CellParticleRecord rec = cells[cell];
   CellParticle p = cell_particle(load_cell(rec), rec, counts[cell], cell, pass.repetition_base, index);
-  splat(p.center, params.cell_radius, pack_color(tf_lookup(p.scalar).rgb), pass.sample_buffer);
+  splat(p.center, params.cell_radius, pack_color(tf_lookup(p.scalar).rgb), pass.sample_buffer, splat_inline_side(1u));
 }

@@ -22,6 +22,7 @@ layout(std430, binding = 6) buffer Samples { uint64_t samples[]; };
 layout(std430, binding = 7) buffer Counters { RenderCounters counters; };
 layout(std430, binding = 8) readonly buffer Gradients { vec4 gradients[]; };
 layout(push_constant) uniform Push { PassConstants pass; };
+#define PBVR_LARGE_BINDING 9
 
 NodeRecord node_at(uint i) { return nodes[i]; }
 vec3 node_xyz(uint i) { return vec3(nodes[i].x, nodes[i].y, nodes[i].z); }
@@ -46,8 +47,9 @@ void main() {
   vec3 color = tf_lookup(n.scalar).rgb;
   if (params.shading != 0u) color = shade(color, gradients[node].xyz, vec3(params.forward[0], params.forward[1], params.forward[2]));
   uint payload = pack_color(color);
+  int inline_side = splat_inline_side(pass.reps_in_pass);
   for (uint k = 0u; k < pass.reps_in_pass; ++k) {
     NodeParticle p = place_node_particle(n, size, node, pass.repetition_base + k);
-    if (p.status == kParticleDrawn) splat(p.center, p.radius, payload, k);
+    if (p.status == kParticleDrawn) splat(p.center, p.radius, payload, k, inline_side);
   }
 }

@@ -1,6 +1,8 @@
 #include "vk/projector.h"
 
 #include <algorithm>
+#include <bit>
+#include <cstddef>
 #include <chrono>
 #include <cstring>
 #include <vector>
@@ -18,6 +20,10 @@ using core::error;
 
 // Sample buffers of one pass are capped at this many bytes (and the device's storage range).
 constexpr std::uint64_t kSampleBudget = std::uint64_t{64} << 20;
+// The queue of large particles starts with this many entries and grows to at most kLargeBudget
+// bytes; a pass that queues more runs again with fewer repetitions.
+constexpr std::uint64_t kLargeInitial = 4096;
+constexpr std::uint64_t kLargeBudget = std::uint64_t{64} << 20;
 
 double seconds_since(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -44,10 +50,26 @@ core::Result<std::unique_ptr<Projector>> Projector::create(Device& device) {
   std::unique_ptr<Projector> p(new Projector(device));
   PBVR_ASSIGN_OR_RETURN(p->accumulate_, create_compute_pipeline(device, shaders::accumulate, 4, sizeof(gpu::PassConstants)));
   PBVR_ASSIGN_OR_RETURN(p->resolve_, create_compute_pipeline(device, shaders::resolve, 4, 0));
+  PBVR_ASSIGN_OR_RETURN(p->large_splat_, create_compute_pipeline(device, shaders::large_splat, 3, sizeof(gpu::PassConstants)));
+  PBVR_TRY(p->reserve_large(kLargeInitial));
   PBVR_ASSIGN_OR_RETURN(p->params_, create_buffer(device, sizeof(gpu::RenderParams), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, MemoryUse::upload));
   PBVR_ASSIGN_OR_RETURN(p->counters_, create_buffer(device, sizeof(gpu::RenderCounters), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, MemoryUse::readback));
   p->timestamps_ = std::make_unique<Timestamps>(device, 2);
   return p;
+}
+
+core::Status Projector::reserve_large(std::uint64_t count) {
+  const std::uint64_t have = large_.bytes / sizeof(gpu::LargeParticle);
+  if (count <= have) return core::Status::success();
+  const std::uint64_t most = std::min<std::uint64_t>(kLargeBudget, device_.caps.max_storage_buffer_range) / sizeof(gpu::LargeParticle);
+  if (count > most) {
+    return error(Code::unsupported, cat("one repetition has ", count, " particles too large to splat inline, more than the ", most,
+                                        " pbvr queues; lower the radius cap"));
+  }
+  const std::uint64_t entries = std::min(most, std::bit_ceil(count));
+  PBVR_ASSIGN_OR_RETURN(large_, create_buffer(device_, entries * sizeof(gpu::LargeParticle), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT,
+                                              MemoryUse::device));
+  return core::Status::success();
 }
 
 core::Status Projector::set_table(const core::TransferTable& table) {
@@ -79,7 +101,8 @@ core::Result<std::uint32_t> Projector::prepare(const core::Camera& camera, const
     return error(Code::unsupported, cat("one repetition of ", width, "x", height, " at subpixel level ", subpixel, " needs ",
                                         sample_bytes >> 20, " MiB of samples, more than the ", budget >> 20, " MiB pbvr uses per pass"));
   }
-  const auto k = static_cast<std::uint32_t>(std::clamp<std::uint64_t>(budget / sample_bytes, 1, static_cast<std::uint64_t>(options.repetitions)));
+  const auto k = static_cast<std::uint32_t>(std::clamp<std::uint64_t>(
+      budget / sample_bytes, 1, std::min<std::uint64_t>(PBVR_MAX_REPS_PER_PASS, static_cast<std::uint64_t>(options.repetitions))));
   if (width != image_w_ || height != image_h_ || subpixel != image_l_ || k > reps_per_pass_) {
     const std::uint64_t pixels = std::uint64_t{width} * height;
     PBVR_ASSIGN_OR_RETURN(samples_, create_buffer(device_, sample_bytes * k, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, MemoryUse::device));
@@ -105,10 +128,13 @@ core::Result<core::Image> Projector::run(const core::Camera& camera, const Rende
   const std::uint64_t pixels = std::uint64_t{p.width} * p.height;
   const auto [pgx, pgy] = grid_for(groups_for(pixels, PBVR_WORKGROUP_SIZE), device_.caps.max_workgroup_count[0]);
   const Buffer* accumulate_buffers[] = {&params_, &table_, &samples_, &sums_};
-  int done = 0, passes = 0;
+  int done = 0, passes = 0, reruns = 0;
+  std::uint64_t large_total = 0;
+  std::uint32_t k_limit = reps_per_pass_;
   double clear_s = 0.0, splat_s = 0.0, accumulate_s = 0.0;
-  // One submission per pass keeps each command buffer short and lets progress be reported;
-  // with profile_phases each phase is its own submission, timed.
+  // One submission per pass for the splat (the host then reads how many large particles it
+  // queued) and one for the large particles and the accumulation; with profile_phases the clear
+  // is a submission of its own too, each timed.
   std::vector<std::function<void(VkCommandBuffer)>> phases;
   auto submit = [&](double* elapsed) -> core::Status {
     const auto t = std::chrono::steady_clock::now();
@@ -119,10 +145,12 @@ core::Result<core::Image> Projector::run(const core::Camera& camera, const Rende
     phases.clear();
     return core::Status::success();
   };
+  auto* counters = reinterpret_cast<gpu::RenderCounters*>(counters_.mapped);
   while (done < options.repetitions) {
-    const auto k = static_cast<std::uint32_t>(std::min<int>(static_cast<int>(reps_per_pass_), options.repetitions - done));
+    const auto k = std::min<std::uint32_t>(k_limit, static_cast<std::uint32_t>(options.repetitions - done));
     const bool first = done == 0;
     const gpu::PassConstants pass{static_cast<std::uint32_t>(done), k, 0, 0};
+    const gpu::RenderCounters before = *counters;
     phases.push_back([&, first, k](VkCommandBuffer cmd) {
       if (first) {
         timestamps_->reset(cmd);
@@ -130,6 +158,7 @@ core::Result<core::Image> Projector::run(const core::Camera& camera, const Rende
         vkCmdFillBuffer(cmd, sums_.handle, 0, VK_WHOLE_SIZE, 0);
       }
       vkCmdFillBuffer(cmd, samples_.handle, 0, std::uint64_t{p.sample_count} * 8 * k, 0xFFFFFFFFu);
+      vkCmdFillBuffer(cmd, counters_.handle, offsetof(gpu::RenderCounters, large), sizeof(std::uint32_t), 0);
       compute_barrier(cmd);
     });
     if (options.profile_phases) PBVR_TRY(submit(&clear_s));
@@ -137,7 +166,32 @@ core::Result<core::Image> Projector::run(const core::Camera& camera, const Rende
       splat(cmd, pass);
       compute_barrier(cmd);
     });
-    if (options.profile_phases) PBVR_TRY(submit(&splat_s));
+    PBVR_TRY(submit(options.profile_phases ? &splat_s : nullptr));
+    const std::uint32_t queued = counters->large;
+    if (queued > large_.bytes / sizeof(gpu::LargeParticle)) {
+      // The queue was too short: enlarge it (or, beyond its budget, take fewer repetitions) and
+      // run the pass again from the same state. The particles are the same, so is the image.
+      *counters = before;
+      ++reruns;
+      if (auto s = reserve_large(queued); !s.ok()) {
+        if (k == 1) return s;
+        k_limit = (k + 1) / 2;
+      }
+      continue;
+    }
+    large_total += queued;
+    if (queued > 0) {
+      phases.push_back([&, pass, queued](VkCommandBuffer cmd) {
+        const Buffer* large_buffers[] = {&params_, &samples_, &large_};
+        const std::uint32_t max_groups = device_.caps.max_workgroup_count[0];
+        for (std::uint32_t first_entry = 0; first_entry < queued; first_entry += max_groups) {
+          const gpu::PassConstants chunk{pass.repetition_base, pass.reps_in_pass, first_entry, 0, 0};
+          large_splat_.dispatch(device_, cmd, large_buffers, &chunk, sizeof chunk, std::min(max_groups, queued - first_entry), 1);
+        }
+        compute_barrier(cmd);
+      });
+      if (options.profile_phases) PBVR_TRY(submit(&splat_s));
+    }
     phases.push_back([&, pass](VkCommandBuffer cmd) {
       accumulate_.dispatch(device_, cmd, accumulate_buffers, &pass, sizeof pass, pgx, pgy);
       compute_barrier(cmd);
@@ -165,13 +219,14 @@ core::Result<core::Image> Projector::run(const core::Camera& camera, const Rende
   core::Image image = core::Image::make(camera.width, camera.height, true);
   PBVR_TRY(download(device_, rgba_, std::as_writable_bytes(std::span(image.rgba))));
   PBVR_TRY(download(device_, depth_, std::as_writable_bytes(std::span(image.depth))));
-  gpu::RenderCounters counters{};
-  std::memcpy(&counters, counters_.mapped, sizeof counters);
+  const gpu::RenderCounters& totals = *counters;
   if (stats != nullptr) {
-    stats->drawn = counters.drawn;
-    stats->capped = counters.capped;
-    stats->culled = counters.culled;
-    stats->skipped_alpha = counters.skipped_alpha;
+    stats->drawn = totals.drawn;
+    stats->capped = totals.capped;
+    stats->culled = totals.culled;
+    stats->skipped_alpha = totals.skipped_alpha;
+    stats->large = large_total;
+    stats->pass_reruns = reruns;
     stats->passes = passes;
     stats->reps_per_pass = static_cast<int>(reps_per_pass_);
     stats->repetitions = done;

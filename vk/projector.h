@@ -33,6 +33,8 @@ struct RenderOptions : core::ParticleSettings {
 
 struct RenderStats {
   std::uint64_t drawn = 0, capped = 0, culled = 0, skipped_alpha = 0;
+  std::uint64_t large = 0;  // of the drawn, splatted by a workgroup each (large_splat.comp)
+  int pass_reruns = 0;      // passes run again after enlarging the queue of large particles
   int passes = 0;
   int reps_per_pass = 0;
   int repetitions = 0;  // done: R, or fewer when the time budget ran out
@@ -66,13 +68,17 @@ class Projector {
   const Buffer& table_buffer() const { return table_; }
   const Buffer& samples() const { return samples_; }
   const Buffer& counters() const { return counters_; }
+  // The queue of large particles (shaders/include/splat.glsl), binding PBVR_LARGE_BINDING.
+  const Buffer& large_queue() const { return large_; }
   Device& device() const { return device_; }
 
  private:
   explicit Projector(Device& device) : device_(device) {}
+  // Makes the queue of large particles hold at least `count` (error: more than pbvr queues).
+  core::Status reserve_large(std::uint64_t count);
   Device& device_;
-  ComputePipeline accumulate_, resolve_;
-  Buffer params_, table_, counters_, samples_, sums_, rgba_, depth_;
+  ComputePipeline accumulate_, resolve_, large_splat_;
+  Buffer params_, table_, counters_, samples_, sums_, rgba_, depth_, large_;
   std::unique_ptr<Timestamps> timestamps_;
   core::TransferTable table_info_;
   bool has_table_ = false;

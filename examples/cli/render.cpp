@@ -58,7 +58,8 @@ nlohmann::json stats_json(const vk::RenderStats& stats) {
           {"readback_s", stats.readback_s},         {"particles_drawn", stats.drawn},
           {"particles_capped", stats.capped},       {"particles_culled", stats.culled},
           {"skipped_alpha_zero", stats.skipped_alpha}, {"repetitions", stats.repetitions},
-          {"passes", stats.passes}};
+          {"passes", stats.passes},                 {"particles_large", stats.large},
+          {"pass_reruns", stats.pass_reruns}};
 }
 
 // What the loop over TFs needs of a mode: upload a table, render one image (filling its report).

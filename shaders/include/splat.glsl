@@ -1,16 +1,34 @@
 // Splatting one particle into sample buffer k with a 64-bit atomicMin on (view depth, payload):
 // the nearest particle wins (method.md §2). Footprint and coverage: shared/splat_body.h.
-// Needs `params`, `samples`, `counters`.
+// Needs `params`, `samples`, `counters`, and PBVR_LARGE_BINDING, the binding of the queue of
+// large particles (large_splat.comp).
 #ifndef PBVR_SPLAT_GLSL
 #define PBVR_SPLAT_GLSL
 
 #include "shared/splat_body.h"
 
-void splat(vec3 center, float radius, uint payload, uint k) {
+layout(std430, binding = PBVR_LARGE_BINDING) writeonly buffer LargeQueue { LargeParticle large_queue[]; };
+
+// The widest footprint (in samples, either side) a thread splats itself when it splats
+// `particles` of them: the x and y loops of one particle run at most (side + 1) (side + 2)
+// times for the SIMD group, so `particles` of them stay within PBVR_LOOP_BUDGET.
+int splat_inline_side(uint particles) { return max(int(sqrt(float(PBVR_LOOP_BUDGET / max(particles, 1u)))) - 2, 1); }
+
+void splat(vec3 center, float radius, uint payload, uint k, int inline_side) {
   Footprint f = footprint(center, radius);
   if (f.capped) atomicAdd(counters.capped, 1u);
   if (f.culled) {
     atomicAdd(counters.culled, 1u);
+    return;
+  }
+  atomicAdd(counters.drawn, 1u);
+  if (f.x1 - f.x0 >= inline_side || f.y1 - f.y0 >= inline_side) {
+    // Queued; a queue too short for the pass is seen by the host, which enlarges it and runs
+    // the pass again.
+    uint slot = atomicAdd(counters.large, 1u);
+    if (slot < uint(large_queue.length())) {
+      large_queue[slot] = LargeParticle(float[3](center.x, center.y, center.z), radius, payload, k, 0u, 0u);
+    }
     return;
   }
   uint64_t value = pack_sample(f.depth, payload);
@@ -24,7 +42,6 @@ void splat(vec3 center, float radius, uint payload, uint k) {
       if (value < samples[index]) atomicMin(samples[index], value);
     }
   }
-  atomicAdd(counters.drawn, 1u);
 }
 
 #endif

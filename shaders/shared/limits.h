@@ -12,4 +12,18 @@
 // per run with a serial prefix (a workgroup scan's barriers cost lavapipe more than the counting).
 #define PBVR_CELL_RUN 16
 
+// Loop iterations one shader invocation may spend, all its loops together. llvmpipe (lavapipe)
+// stops every loop of an invocation, silently, once the iterations of its SIMD group reach 65535
+// (gallivm's LP_MAX_TGSI_LOOP_ITERATIONS); pbvr's shaders stay below half of that, so no
+// particle is ever cut short. Particles too large to splat within it go to large_splat.comp.
+#define PBVR_LOOP_BUDGET 32768
+
+// Repetitions per pass at most: accumulate.comp loops over K x L^2 samples per pixel (L <= 8)
+// and node_splat.comp over K particles per node.
+#define PBVR_MAX_REPS_PER_PASS 64
+
+// Threads of the workgroup that splats one large particle: a footprint of the whole sample
+// buffer of a pass (64 MiB: 8M samples) then costs each thread 32768 iterations.
+#define PBVR_LARGE_SPLAT_SIZE 256
+
 #endif

@@ -97,6 +97,17 @@ struct RenderCounters {
   uint capped;
   uint culled;
   uint skipped_alpha;
+  uint large;  // this pass: particles queued for large_splat.comp (may exceed the queue's length)
+};
+
+// A particle whose footprint is splatted by large_splat.comp, one workgroup per particle.
+struct LargeParticle {
+  float center[3];
+  float radius;          // before the cap, as footprint() takes it
+  uint payload;
+  uint sample_buffer;    // which of the pass's sample buffers
+  uint pad0;
+  uint pad1;
 };
 
 #endif

@@ -185,13 +185,21 @@ TEST_F(CellRenderer, MixedCellTypesHomogeneous) {
   }
 }
 
-// The device and the C++ compile of the same shared sources agree on a mesh of every solid type
-// (tets, hexes, wedges, pyramids): the same counts, the same particles in the same cells (the
-// per-repetition run prefixes and the search that maps a thread to its cell), the same samples.
-// Only samples whose coverage test sits within float round-off of the boundary may differ.
-TEST_F(CellRenderer, AgreesWithItsCpuTwin) {
+// Renders the tinyzoo mesh (tets, hexes, wedges, pyramids) on the device and with the C++
+// compile of the same shared sources (core::CellKernel), and counts what differs.
+struct TwinComparison {
+  int differing = 0;  // pixels whose coverage differs
+  std::uint64_t drawn = 0;
+  double sigma_volume = 0.0;
+  vk::CellRenderStats stats;
+  double device_sigma_volume = 0.0;
+};
+
+TwinComparison compare_tinyzoo_with_cpu_twin(vk::Device& device, const core::Camera& c, const vk::RenderOptions& o,
+                                             const vk::CellSettings& settings) {
+  TwinComparison out;
   auto loaded = core::io::read_mesh(test::data_file("mfem/tinyzoo/Cycle000000/data.pvtu"));
-  ASSERT_TRUE(loaded.ok());
+  EXPECT_TRUE(loaded.ok());
   const core::MeshView v = loaded->mesh.view();
   core::ScalarField s;
   for (std::int64_t i = 0; i < v.node_count; ++i) s.values.push_back(0.5 + 0.4 * std::sin(3 * v.point(i).x + 2 * v.point(i).y));
@@ -199,54 +207,75 @@ TEST_F(CellRenderer, AgreesWithItsCpuTwin) {
   s.max = 0.9;
   core::TransferFunction tf = core::builtin_preset("viridis")->rescaled(0.1, 0.9);
   auto particles = core::build_cell_particles(v, s);
-  ASSERT_TRUE(particles.ok());
-  auto r = vk::CellRenderer::create(device(), *particles);
-  ASSERT_TRUE(r.ok());
+  auto r = vk::CellRenderer::create(device, *particles);
   const core::TransferTable table = core::tabulate(tf);
-  ASSERT_TRUE((*r)->set_transfer_function(table).ok());
+  EXPECT_TRUE((*r)->set_transfer_function(table).ok());
+  const core::Image gpu = *(*r)->render(c, o, settings, &out.stats);
+  out.device_sigma_volume = (*r)->sigma_volume();
+  gpu::RenderParams p = core::render_params(c, table, o, 0, o.repetitions);
+  p.sampler_kind = static_cast<std::uint32_t>(settings.sampler);
+  p.max_per_cell = settings.max_per_cell;
+  p.cell_radius = static_cast<float>(out.stats.radius);
+  const core::CellKernel kernel(*particles, table.entries, p);
+  std::vector<double> alpha(static_cast<std::size_t>(c.width) * c.height, 0.0);
+  std::vector<std::atomic<std::uint64_t>> samples(alpha.size());
+  for (int rep = 0; rep < o.repetitions; ++rep) {
+    for (auto& x : samples) x.store(~std::uint64_t{0});
+    for (std::uint32_t e = 0; e < particles->cells.size(); ++e) {
+      const gpu::CellCount count = kernel.count(e);
+      if (rep == 0) out.sigma_volume += count.sigma_volume;
+      if (!(count.sigma_volume > 0)) continue;
+      const std::uint32_t n = kernel.particles(count, e, static_cast<std::uint32_t>(rep));
+      for (std::uint32_t k = 0; k < n; ++k) {
+        const auto [center, scalar] = kernel.particle(count, e, static_cast<std::uint32_t>(rep), k);
+        out.drawn += kernel.splat(center, scalar, samples.data()) ? 1 : 0;
+      }
+    }
+    for (std::size_t i = 0; i < samples.size(); ++i) alpha[i] += samples[i].load() != ~std::uint64_t{0} ? 1.0 / o.repetitions : 0.0;
+  }
+  for (std::size_t i = 0; i < alpha.size(); ++i) {
+    if (std::abs(alpha[i] - gpu.rgba[4 * i + 3]) > 1e-6) ++out.differing;
+  }
+  return out;
+}
+
+core::Camera tinyzoo_camera(int width, int height) {
   core::Camera c;
   c.projection = core::Projection::orthographic;
   c.eye = {1, 0.5, 3};
   c.target = {1, 0.5, 0};
   c.ortho_height = 1.2;
-  c.width = 96;
-  c.height = 64;
-  const int reps = 3;
+  c.width = width;
+  c.height = height;
+  return c;
+}
+
+// The device and its CPU twin agree on a mesh of every solid type: the same counts, the same
+// particles in the same cells (the per-repetition run prefixes and the search that maps a thread
+// to its cell), the same samples. Only samples whose coverage test sits within float round-off of
+// the boundary may differ.
+TEST_F(CellRenderer, AgreesWithItsCpuTwin) {
   for (vk::Sampler sampler : {vk::Sampler::uniform, vk::Sampler::metropolis}) {
-    vk::CellRenderStats stats;
-    const core::Image gpu = *(*r)->render(c, options(0.25, reps), cells(sampler, 0.8), &stats);
-    gpu::RenderParams p = core::render_params(c, table, options(0.25, reps), 0, reps);
-    p.sampler_kind = static_cast<std::uint32_t>(sampler);
-    p.max_per_cell = vk::CellSettings{}.max_per_cell;
-    p.cell_radius = static_cast<float>(stats.radius);
-    const core::CellKernel kernel(*particles, table.entries, p);
-    std::vector<double> alpha(c.width * c.height, 0.0);
-    std::vector<std::atomic<std::uint64_t>> samples(alpha.size());
-    double sigma_volume = 0.0;
-    std::uint64_t drawn = 0;
-    for (int rep = 0; rep < reps; ++rep) {
-      for (auto& x : samples) x.store(~std::uint64_t{0});
-      for (std::uint32_t e = 0; e < particles->cells.size(); ++e) {
-        const gpu::CellCount count = kernel.count(e);
-        if (rep == 0) sigma_volume += count.sigma_volume;
-        if (!(count.sigma_volume > 0)) continue;
-        const std::uint32_t n = kernel.particles(count, e, static_cast<std::uint32_t>(rep));
-        for (std::uint32_t k = 0; k < n; ++k) {
-          const auto [center, scalar] = kernel.particle(count, e, static_cast<std::uint32_t>(rep), k);
-          drawn += kernel.splat(center, scalar, samples.data()) ? 1 : 0;
-        }
-      }
-      for (std::size_t i = 0; i < samples.size(); ++i) alpha[i] += samples[i].load() != ~std::uint64_t{0} ? 1.0 / reps : 0.0;
-    }
-    EXPECT_NEAR((*r)->sigma_volume(), sigma_volume, 1e-5 * sigma_volume);
-    EXPECT_EQ(stats.drawn, drawn);
-    ASSERT_GT(drawn, 1000u);
-    int differing = 0;
-    for (std::size_t i = 0; i < alpha.size(); ++i) {
-      if (std::abs(alpha[i] - gpu.rgba[4 * i + 3]) > 1e-6) ++differing;
-    }
-    EXPECT_LE(differing, 6) << "of " << alpha.size() << " pixels, sampler " << static_cast<int>(sampler);
+    const TwinComparison t = compare_tinyzoo_with_cpu_twin(device(), tinyzoo_camera(96, 64), options(0.25, 3), cells(sampler, 0.8));
+    EXPECT_NEAR(t.device_sigma_volume, t.sigma_volume, 1e-5 * t.sigma_volume);
+    EXPECT_EQ(t.stats.drawn, t.drawn);
+    ASSERT_GT(t.drawn, 1000u);
+    EXPECT_EQ(t.stats.large, 0u);
+    EXPECT_LE(t.differing, 6) << "of 96x64 pixels, sampler " << static_cast<int>(sampler);
   }
+}
+
+// Particles of 200 pixels radius: one footprint is more loop iterations than llvmpipe runs in
+// one invocation (65535, then every loop stops silently); they go through the queue of large
+// particles and none may lose part of its footprint.
+TEST_F(CellRenderer, LargeParticlesAgreeWithTheCpuTwin) {
+  vk::RenderOptions o = options(0.25, 2);
+  o.radius_cap_pixels = 1000;
+  const TwinComparison t = compare_tinyzoo_with_cpu_twin(device(), tinyzoo_camera(480, 320), o, cells(vk::Sampler::uniform, 200.0));
+  EXPECT_EQ(t.stats.drawn, t.drawn);
+  ASSERT_GT(t.drawn, 0u);
+  EXPECT_GT(t.stats.large, 0u);
+  EXPECT_LE(t.differing, 6) << "of 480x320 pixels";
 }
 
 // A cell field (one scalar per cell) against the reference with the same cell field.

@@ -156,31 +156,51 @@ TEST_F(NodeRenderer, FieldsOnlyStepMatchesAFreshSetup) {
 // The device and the C++ compile of the same shared sources agree: same particles, same
 // samples; only samples whose coverage test sits within float round-off of the boundary may
 // differ (transcendentals differ by ulps between the two).
-TEST_F(NodeRenderer, AgreesWithItsCpuTwin) {
-  const Scene s(8, 64);
+// Pixels whose coverage differs between the device and core::NodeKernel (the same
+// RenderParams, splatted on the CPU) over R repetitions at L = 1.
+int differing_from_cpu_twin(vk::Device& device, const Scene& s, const vk::RenderOptions& o, vk::RenderStats* stats) {
   auto particles = core::build_node_particles(s.mesh.view(), s.scalar, core::NodeVolume::dual, false);
-  auto r = vk::NodeRenderer::create(device(), *particles);
+  auto r = vk::NodeRenderer::create(device, *particles);
   const core::TransferTable table = core::tabulate(s.tf);
-  ASSERT_TRUE((*r)->set_transfer_function(table).ok());
-  const int reps = 4;
-  const core::Image gpu = *(*r)->render(s.camera, options(s, reps));
-  // CPU: the same params the renderer builds (core::NodeKernel reads RenderParams).
-  const gpu::RenderParams p = core::render_params(s.camera, table, options(s, reps), particles->nodes.size(), reps);
+  EXPECT_TRUE((*r)->set_transfer_function(table).ok());
+  const core::Image gpu = *(*r)->render(s.camera, o, stats);
+  const gpu::RenderParams p = core::render_params(s.camera, table, o, particles->nodes.size(), o.repetitions);
   const core::NodeKernel kernel(*particles, table.entries, p);
-  std::vector<double> alpha(64 * 64, 0.0);
-  std::vector<std::atomic<std::uint64_t>> samples(64 * 64);
-  for (int rep = 0; rep < reps; ++rep) {
+  const std::size_t pixels = static_cast<std::size_t>(s.camera.width) * s.camera.height;
+  std::vector<double> alpha(pixels, 0.0);
+  std::vector<std::atomic<std::uint64_t>> samples(pixels);
+  for (int rep = 0; rep < o.repetitions; ++rep) {
     for (auto& v : samples) v.store(~std::uint64_t{0});
     for (std::uint32_t n = 0; n < particles->nodes.size(); ++n) {
       if (auto q = kernel.particle(n, static_cast<std::uint32_t>(rep))) kernel.splat(*q, n, samples.data());
     }
-    for (std::size_t i = 0; i < samples.size(); ++i) alpha[i] += samples[i].load() != ~std::uint64_t{0} ? 1.0 / reps : 0.0;
+    for (std::size_t i = 0; i < pixels; ++i) alpha[i] += samples[i].load() != ~std::uint64_t{0} ? 1.0 / o.repetitions : 0.0;
   }
   int differing = 0;
-  for (std::size_t i = 0; i < alpha.size(); ++i) {
+  for (std::size_t i = 0; i < pixels; ++i) {
     if (std::abs(alpha[i] - gpu.rgba[4 * i + 3]) > 1e-6) ++differing;
   }
-  EXPECT_LE(differing, 4) << "of " << alpha.size() << " pixels";
+  return differing;
+}
+
+TEST_F(NodeRenderer, AgreesWithItsCpuTwin) {
+  const Scene s(8, 64);
+  vk::RenderStats stats;
+  EXPECT_LE(differing_from_cpu_twin(device(), s, options(s, 4), &stats), 4) << "of 64^2 pixels";
+  EXPECT_EQ(stats.large, 0u);
+}
+
+// Particles hundreds of pixels wide, many per thread: more loop iterations than llvmpipe runs
+// in one invocation (65535, then every loop stops silently), so they go through the queue of
+// large particles; none may lose part of its footprint.
+TEST_F(NodeRenderer, LargeParticlesAgreeWithTheCpuTwin) {
+  Scene s(2, 256);
+  for (auto& o : s.tf.opacity) o.alpha = 0.9;
+  vk::RenderOptions o = options(s, 8);
+  o.radius_cap_pixels = 1000;
+  vk::RenderStats stats;
+  EXPECT_LE(differing_from_cpu_twin(device(), s, o, &stats), 8) << "of 256^2 pixels";
+  EXPECT_GT(stats.large, 0u);
 }
 
 TEST_F(NodeRenderer, CountsBackgroundAndZeroOpacity) {

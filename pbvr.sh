@@ -1,6 +1,9 @@
 #!/usr/bin/env bash
 # pbvr's one entry point on a fresh Debian 12 machine:
 #   ./pbvr.sh setup   install every Debian package the build and the tests need (idempotent)
+#   ./pbvr.sh setup --mfem
+#                     the same, and MFEM's serial C++ library (the PyPI wheel mfem, in a venv in
+#                     .deps/mfem) for examples/mfem, which build and test then include
 #   ./pbvr.sh build   configure and build into build/ (the CLI is build/bin/pbvr)
 #   ./pbvr.sh demo    build, then run the main job on shipped data and print where the output is
 #   ./pbvr.sh test    build with warnings as errors and run the whole suite, then again under
@@ -19,19 +22,26 @@ PACKAGES=(
   libopenmpi-dev openmpi-bin gfortran
   python3-vtk9 python3-numpy
 )
+# setup --mfem: the wheel's C++ library only (mfem/external/ser: headers, libmfem.so, CMake
+# package). Pinned: examples/mfem is written against this MFEM.
+MFEM_VERSION=4.10.0.1
+MFEM_VENV="$ROOT/.deps/mfem"
+MFEM_PACKAGES=(python3-venv)
 
 log() { printf 'pbvr.sh: %s\n' "$*" >&2; }
 
+# missing_packages PACKAGE...
 missing_packages() {
   local p
-  for p in "${PACKAGES[@]}"; do
+  for p in "$@"; do
     dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || printf '%s\n' "$p"
   done
 }
 
-cmd_setup() {
+# install_packages PACKAGE...: apt-get installs those not installed yet.
+install_packages() {
   local missing
-  missing="$(missing_packages)"
+  missing="$(missing_packages "$@")"
   [[ -z "$missing" ]] && return 0
   # shellcheck disable=SC2086
   local list="$(echo $missing)"
@@ -54,6 +64,39 @@ cmd_setup() {
     exit 1
   fi
   rm -f "$logfile"
+}
+
+# MFEM from PyPI into a venv (Debian's own Python refuses pip installs, PEP 668). --no-deps: the
+# Python module's numpy, scipy and numba are not needed for the C++ library.
+setup_mfem() {
+  local installed
+  installed="$("$MFEM_VENV/bin/pip" show mfem 2>/dev/null | sed -n 's/^Version: //p')" || true
+  [[ "$installed" == "$MFEM_VERSION" ]] && return 0
+  log "installing MFEM $MFEM_VERSION (PyPI wheel, about 100 MB) into $MFEM_VENV"
+  local logfile
+  logfile="$(mktemp /tmp/pbvr-setup-mfem.XXXXXX.log)"
+  if ! { python3 -m venv "$MFEM_VENV" &&
+         "$MFEM_VENV/bin/pip" install -q --disable-pip-version-check --no-deps "mfem==$MFEM_VERSION"; } >"$logfile" 2>&1; then
+    tail -n 30 "$logfile" >&2
+    log "MFEM installation failed (full log: $logfile)"
+    exit 1
+  fi
+  rm -f "$logfile"
+}
+
+# cmd_setup [--mfem]
+cmd_setup() {
+  case "${1:-}" in
+    "") install_packages "${PACKAGES[@]}" ;;
+    --mfem)
+      install_packages "${PACKAGES[@]}" "${MFEM_PACKAGES[@]}"
+      setup_mfem
+      ;;
+    *)
+      echo "usage: ./pbvr.sh setup [--mfem]" >&2
+      exit 2
+      ;;
+  esac
 }
 
 # configure_and_build DIR [cmake args...]
@@ -98,6 +141,9 @@ cmd_demo() {
   # The saved MFEM series again, through the same adaptor code (replay).
   "$pbvr" replay "$DATA/mfem/fichera16/heat.pvd" --field T --size 256x256 --repetitions 16 --eye 3,2.5,4 \
     -o "$out/fichera16_replay" --force
+  # MFEM's own solver on the same mesh, in situ (built after ./pbvr.sh setup --mfem).
+  local mfem_heat="$ROOT/build/bin/pbvr_heat_mfem"
+  [[ -x "$mfem_heat" ]] && "$mfem_heat" --out "$out/heat_mfem" --steps 20 --force
   echo
   echo "demo output in $out:"
   echo "  bluntfin_reference.png / .exr      the reference integral (PNG is sRGB-encoded, EXR linear RGBA + Z)"
@@ -107,6 +153,8 @@ cmd_demo() {
   echo "  heat/pbvr.cdb/                      the in-situ run: image/pbvr_0000NN.png per step, pbvr_000010_tf1.png"
   echo "                                      (the steering re-render), data.csv (Cinema index); heat/pbvr_log.jsonl"
   echo "  fichera16_replay/pbvr.cdb/          every MFEM step replayed through the adaptor"
+  [[ -x "$mfem_heat" ]] && echo "  heat_mfem/pbvr.cdb/                 MFEM's heat equation (example 16) rendered in situ"
+  return 0
 }
 
 cmd_test() {
@@ -118,12 +166,12 @@ cmd_test() {
 }
 
 case "${1:-}" in
-  setup) cmd_setup ;;
+  setup) shift; cmd_setup "$@" ;;
   build) shift; cmd_build "$@" ;;
   demo) cmd_demo ;;
   test) cmd_test ;;
   *)
-    echo "usage: ./pbvr.sh setup|build|demo|test" >&2
+    echo "usage: ./pbvr.sh setup [--mfem]|build|demo|test" >&2
     exit 2
     ;;
 esac

@@ -39,5 +39,15 @@ add_test(NAME Insitu.InstalledPackageBuildsTheExamples
   COMMAND "${CMAKE_COMMAND}" -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
           -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/installed -DGENERATOR=${CMAKE_GENERATOR}
           -DREADELF=${CMAKE_READELF} -DWITH_FORTRAN=$<BOOL:${CMAKE_Fortran_COMPILER}>
+          "-DMFEM_DIR=$<$<TARGET_EXISTS:pbvr_heat_mfem>:${MFEM_DIR}>"
           -P ${CMAKE_CURRENT_SOURCE_DIR}/install_examples.cmake)
 set_tests_properties(Insitu.InstalledPackageBuildsTheExamples PROPERTIES LABELS "insitu;gpu;no_sanitizer" TIMEOUT 600)
+
+# examples/mfem, built when MFEM was found (./pbvr.sh setup --mfem): MFEM's heat equation through
+# the adaptor, fields-only steps after the first, MFEM's cells converted to VTK's node order.
+if(TARGET pbvr_heat_mfem)
+  add_test(NAME Insitu.MfemHeatExample
+    COMMAND "${CMAKE_COMMAND}" -DEXAMPLE=$<TARGET_FILE:pbvr_heat_mfem> -DPBVR_CLI=$<TARGET_FILE:pbvr>
+            -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/mfem -P ${CMAKE_CURRENT_SOURCE_DIR}/run_mfem_example.cmake)
+  set_tests_properties(Insitu.MfemHeatExample PROPERTIES LABELS "insitu;gpu;mfem" TIMEOUT 300)
+endif()

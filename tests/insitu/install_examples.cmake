@@ -1,8 +1,9 @@
 # cmake -DBUILD_DIR=... -DSOURCE_DIR=... -DWORK_DIR=... -DGENERATOR=... -DREADELF=... -DWITH_FORTRAN=0|1
-#       -P install_examples.cmake
+#       [-DMFEM_DIR=<folder of MFEMConfig.cmake>] -P install_examples.cmake
 # What a solver does with pbvr: install it into a prefix, then build against the installed
-# package from a separate build folder (find_package(pbvr) for examples/heat and
-# examples/fortran, pkg-config for a plain C compile of examples/heat/minimal.c) and run them.
+# package from a separate build folder (find_package(pbvr) for examples/heat, examples/fortran
+# and, given MFEM_DIR, examples/mfem; pkg-config for a plain C compile of
+# examples/heat/minimal.c) and run them.
 function(run)
   execute_process(COMMAND ${ARGN} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
   if(NOT rc EQUAL 0)
@@ -54,6 +55,15 @@ if(WITH_FORTRAN)
   run("${WORK_DIR}/fortran/pbvr_heat_fortran" "${WORK_DIR}/out-fortran" 2 4)
   if(NOT EXISTS "${WORK_DIR}/out-fortran/pbvr.cdb/image/pbvr_000001.png")
     message(FATAL_ERROR "pbvr_heat_fortran built against the installed package wrote no image")
+  endif()
+endif()
+if(MFEM_DIR)
+  run("${CMAKE_COMMAND}" -S "${SOURCE_DIR}/examples/mfem" -B "${WORK_DIR}/mfem" -G "${GENERATOR}"
+      -DCMAKE_BUILD_TYPE=Release "-DCMAKE_PREFIX_PATH=${prefix}" "-DMFEM_DIR=${MFEM_DIR}")
+  run("${CMAKE_COMMAND}" --build "${WORK_DIR}/mfem")
+  run("${WORK_DIR}/mfem/pbvr_heat_mfem" --out "${WORK_DIR}/out-mfem" --refine 1 --steps 2 --size 32x32 --repetitions 2)
+  if(NOT EXISTS "${WORK_DIR}/out-mfem/pbvr.cdb/image/pbvr_000001.png")
+    message(FATAL_ERROR "pbvr_heat_mfem built against the installed package wrote no image")
   endif()
 endif()
 message(STATUS "installed pbvr at ${prefix}: examples built and ran")

@@ -143,7 +143,7 @@ cmd_demo() {
     -o "$out/fichera16_replay" --force
   # MFEM's own solver on the same mesh, in situ (built after ./pbvr.sh setup --mfem).
   local mfem_heat="$ROOT/build/bin/pbvr_heat_mfem"
-  [[ -x "$mfem_heat" ]] && "$mfem_heat" --out "$out/heat_mfem" --steps 20 --force
+  [[ -x "$mfem_heat" ]] && "$mfem_heat" --out "$out/heat_mfem" --force
   echo
   echo "demo output in $out:"
   echo "  bluntfin_reference.png / .exr      the reference integral (PNG is sRGB-encoded, EXR linear RGBA + Z)"

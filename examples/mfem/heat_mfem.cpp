@@ -42,7 +42,7 @@ struct Args {
   // < 0: 3 for a mesh file (fichera-mixed-16.mesh: the 10,856 cells of the saved series), 0 for --cells
   int refine = -1;
   std::string out = "out/heat_mfem";
-  int steps = 20;
+  int steps = 10;  // ex16's t_final = 0.5; by then the ball has spread to a nearly uniform field
   int width = 256, height = 256;
   int repetitions = 16;
   bool save_data = false;

@@ -80,19 +80,19 @@ struct Adaptor::StepReport {
   std::vector<std::filesystem::path> images;
 };
 
-core::Status Adaptor::step_renderer(Mode mode, StepRender& render) {
+Adaptor::StepRender Adaptor::step_renderer(Mode mode) {
   switch (mode) {
-    case Mode::node: render = &Adaptor::render_nodes; return core::Status::success();
-    case Mode::cell: break;
+    case Mode::node: return &Adaptor::render_nodes;
+    case Mode::cell: return &Adaptor::render_cells;
   }
-  return error(Code::unsupported, "mode cell: cell particles are not in this version of pbvr; use mode node");
+  return nullptr;
 }
 
 core::Result<std::unique_ptr<Adaptor>> Adaptor::create(Options options) {
   PBVR_TRY(check_options(options));
   std::unique_ptr<Adaptor> a(new Adaptor(std::move(options)));
   const Options& o = a->options_;
-  PBVR_TRY(step_renderer(o.mode, a->render_step_));
+  a->render_step_ = step_renderer(o.mode);
   PBVR_ASSIGN_OR_RETURN(FileTemplate file_template, FileTemplate::parse(o.file_template));
   a->template_ = std::move(file_template);
   if (o.field) {
@@ -149,6 +149,7 @@ void Adaptor::forget_device_state(const core::Status& status) {
   // in doubt. Either way the next step sets the mesh up anew (and makes a new device).
   if (status.code != Code::device_error && status.code != Code::out_of_memory) return;
   renderer_.reset();
+  cell_renderer_.reset();
   topology_version_.reset();
   if (status.code == Code::device_error) device_.reset();
 }
@@ -172,7 +173,7 @@ core::Status Adaptor::execute(const StepInput& step) {
   if (status.ok()) {
     consecutive_failures_ = 0;
     nlohmann::json line = {
-        {"event", "step"}, {"cycle", step.cycle}, {"time", step.time}, {"mesh_setup", report.mesh_setup},
+        {"event", "step"}, {"mode", options_.mode == Mode::node ? "node" : "cell"}, {"cycle", step.cycle}, {"time", step.time}, {"mesh_setup", report.mesh_setup},
         {"phases_s", {{"tf_check", report.tf_s}, {"mesh_check", report.check_s}, {"mesh_setup", report.mesh_s},
                       {"scalars", report.scalars_s}, {"render", report.render_s}, {"write", report.write_s},
                       {"save_data", report.save_s}}},
@@ -258,8 +259,14 @@ core::Status Adaptor::run_step(const StepInput& step, StepReport& report) {
     report.mesh_s = since(t);
   } else {
     PBVR_TRY(fault(Phase::scalars));
-    PBVR_TRY(core::set_node_scalars(particles_, merge_map_ ? merged_scalar(scalar, *merge_map_) : scalar));
-    PBVR_TRY(renderer_->update_nodes(particles_));
+    if (renderer_) {
+      PBVR_TRY(core::set_node_scalars(particles_, merge_map_ ? merged_scalar(scalar, *merge_map_) : scalar));
+      PBVR_TRY(renderer_->update_nodes(particles_));
+    }
+    if (cell_renderer_) {
+      PBVR_TRY(core::set_cell_scalars(cell_particles_, scalar));
+      PBVR_TRY(cell_renderer_->update_scalars(cell_particles_));
+    }
     ++stats_.scalar_updates;
     report.scalars_s = since(t);
   }
@@ -299,6 +306,7 @@ core::Status Adaptor::run_step(const StepInput& step, StepReport& report) {
 core::Status Adaptor::setup_topology(const StepInput& step, const core::ScalarField& scalar) {
   topology_version_.reset();
   renderer_.reset();
+  cell_renderer_.reset();
   core::MeshView geometry = step.mesh;
   geometry.fields.clear();
   core::Mesh without_ghosts;
@@ -306,26 +314,18 @@ core::Status Adaptor::setup_topology(const StepInput& step, const core::ScalarFi
     without_ghosts = drop_ghost_cells(geometry);
     geometry = without_ghosts.view();
   }
-  // Node particles need shared nodes; solvers that store each element with its own nodes (MFEM's
-  // discontinuous output, for one) get theirs merged, as pbvr render does.
-  const double tolerance = core::default_merge_tolerance(geometry);
-  core::NodeMap map = core::find_coincident_nodes(geometry, tolerance);
-  std::optional<core::MergeResult> merged;
-  merge_map_.reset();
-  if (map.unique_count < geometry.node_count) {
-    PBVR_ASSIGN_OR_RETURN(merged, core::merge_coincident_nodes(geometry, tolerance));
-    geometry = merged->mesh.view();
-    merge_map_ = std::move(map);
-  }
-  const core::ScalarField& node_scalar = merge_map_ ? merged_scalar(scalar, *merge_map_) : scalar;
-  auto particles = core::build_node_particles(geometry, node_scalar, core::NodeVolume::dual, false);
-  if (!particles.ok()) return error(particles.status().code, core::DataLoc{.field = field_.name}, particles.status().message);
-  particles_ = std::move(particles).value();
   if (!device_) {
     PBVR_ASSIGN_OR_RETURN(device_, vk::create_device({.selector = options_.device, .validation = options_.validation}));
   }
-  PBVR_ASSIGN_OR_RETURN(renderer_, vk::NodeRenderer::create(*device_, particles_));
-  if (camera_) PBVR_TRY(renderer_->set_transfer_function(table_));
+  if (options_.mode == Mode::cell) {
+    // Cell particles need no shared nodes: the cells as the solver has them, its scalar as is.
+    auto cells = core::build_cell_particles(geometry, scalar);
+    if (!cells.ok()) return error(cells.status().code, core::DataLoc{.field = field_.name}, cells.status().message);
+    cell_particles_ = std::move(cells).value();
+    PBVR_ASSIGN_OR_RETURN(cell_renderer_, vk::CellRenderer::create(*device_, cell_particles_));
+    if (camera_) PBVR_TRY(cell_renderer_->set_transfer_function(table_));
+  }
+  if (options_.mode == Mode::node || scalar.association == core::Association::node) PBVR_TRY(setup_node_particles(geometry, scalar));
   node_owner_.clear();
   if (!step.node_owner.empty()) {
     if (step.node_owner.count != step.mesh.node_count) {
@@ -342,12 +342,34 @@ core::Status Adaptor::setup_topology(const StepInput& step, const core::ScalarFi
   return core::Status::success();
 }
 
+core::Status Adaptor::setup_node_particles(core::MeshView geometry, const core::ScalarField& scalar) {
+  // Node particles need shared nodes; solvers that store each element with its own nodes (MFEM's
+  // discontinuous output, for one) get theirs merged, as pbvr render does.
+  const double tolerance = core::default_merge_tolerance(geometry);
+  core::NodeMap map = core::find_coincident_nodes(geometry, tolerance);
+  std::optional<core::MergeResult> merged;
+  merge_map_.reset();
+  if (map.unique_count < geometry.node_count) {
+    PBVR_ASSIGN_OR_RETURN(merged, core::merge_coincident_nodes(geometry, tolerance));
+    geometry = merged->mesh.view();
+    merge_map_ = std::move(map);
+  }
+  const core::ScalarField& node_scalar = merge_map_ ? merged_scalar(scalar, *merge_map_) : scalar;
+  auto particles = core::build_node_particles(geometry, node_scalar, core::NodeVolume::dual, false);
+  if (!particles.ok()) return error(particles.status().code, core::DataLoc{.field = field_.name}, particles.status().message);
+  particles_ = std::move(particles).value();
+  PBVR_ASSIGN_OR_RETURN(renderer_, vk::NodeRenderer::create(*device_, particles_));
+  if (camera_) PBVR_TRY(renderer_->set_transfer_function(table_));
+  return core::Status::success();
+}
+
 core::Status Adaptor::apply_tf(const core::TransferFunction& tf) {
   PBVR_ASSIGN_OR_RETURN(const core::TransferFunction fitted,
                         core::fit_transfer_function(tf, tf_source_->builtin(), options_.range, first_range_, field_.to_string()));
   table_ = core::tabulate(fitted);
   tf_name_ = fitted.name;
-  return renderer_ ? renderer_->set_transfer_function(table_) : core::Status::success();
+  if (renderer_) PBVR_TRY(renderer_->set_transfer_function(table_));
+  return cell_renderer_ ? cell_renderer_->set_transfer_function(table_) : core::Status::success();
 }
 
 core::Status Adaptor::poll_tf(bool& changed) {
@@ -360,7 +382,7 @@ core::Status Adaptor::poll_tf(bool& changed) {
   return outputs_->log(nlohmann::json{{"event", "tf_change"}, {"revision", tf_source_->revision()}, {"tf", tf->name}}.dump());
 }
 
-core::Result<core::Image> Adaptor::render_nodes(vk::RenderStats& stats) {
+vk::RenderOptions Adaptor::render_options() const {
   vk::RenderOptions r;
   r.repetitions = options_.repetitions;
   r.subpixel_level = options_.subpixel_level;
@@ -368,7 +390,16 @@ core::Result<core::Image> Adaptor::render_nodes(vk::RenderStats& stats) {
   r.dt = dt_;
   r.background = options_.background;
   r.time_budget_s = options_.time_budget_s;
-  return renderer_->render(*camera_, r, &stats);
+  return r;
+}
+
+core::Result<core::Image> Adaptor::render_nodes(vk::RenderStats& stats) { return renderer_->render(*camera_, render_options(), &stats); }
+
+core::Result<core::Image> Adaptor::render_cells(vk::RenderStats& stats) {
+  vk::CellRenderStats cell_stats;
+  auto image = cell_renderer_->render(*camera_, render_options(), options_.cells, &cell_stats);
+  stats = cell_stats;
+  return image;
 }
 
 core::Result<std::vector<std::filesystem::path>> Adaptor::write_images(const core::Image& image, const std::string& name) {
@@ -402,18 +433,19 @@ core::Status Adaptor::steer() {
 core::Status Adaptor::steer_locked() {
   bool changed = false;
   PBVR_TRY(poll_tf(changed));
-  if (!changed || !last_cycle_ || !renderer_) return core::Status::success();
+  if (!changed || !last_cycle_ || (!renderer_ && !cell_renderer_)) return core::Status::success();
   // The cheap recompute of the patent: the latest step's node particles under the new TF, now,
-  // without waiting for the solver.
+  // without waiting for the solver (cell particles only for a cell field, which has no nodes).
   const auto started = Clock::now();
   vk::RenderStats stats;
-  PBVR_ASSIGN_OR_RETURN(const core::Image image, render_nodes(stats));
+  PBVR_ASSIGN_OR_RETURN(const core::Image image, renderer_ ? render_nodes(stats) : render_cells(stats));
   const double render_s = since(started);
   const std::string name = cat(template_->format(*last_cycle_, last_time_), "_tf", tf_source_->revision());
   PBVR_ASSIGN_OR_RETURN(const auto images, write_images(image, name));
   PBVR_TRY(outputs_->add_row(last_time_, *last_cycle_, field_.to_string(), tf_name_, images));
   ++stats_.steering_renders;
-  nlohmann::json line = {{"event", "steer"},          {"cycle", *last_cycle_}, {"revision", tf_source_->revision()},
+  nlohmann::json line = {{"event", "steer"},          {"mode", renderer_ ? "node" : "cell"},
+                         {"cycle", *last_cycle_},     {"revision", tf_source_->revision()},
                          {"tf", tf_name_},            {"render_s", render_s},  {"total_s", since(started)},
                          {"repetitions", stats.repetitions}};
   for (const auto& image_path : images) line["images"].push_back(image_path.string());

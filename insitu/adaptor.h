@@ -3,8 +3,9 @@
 //
 // Per topology (a new topology version): the mesh's structure is checked, ghost cells dropped
 // and coincident nodes merged (node particles need shared nodes), node volumes built and the
-// mesh uploaded. Per step with the same version: the scalar only (O(nodes), no pass over the
-// cells), then render, write, index and log. The first successful step fixes the camera, dt and
+// mesh uploaded; in mode cell the cells are uploaded too (unmerged), and the node particles are
+// kept as the steering preview. Per step with the same version: the scalar only (O(nodes), no
+// pass over the cells), then render, write, index and log. The first successful step fixes the camera, dt and
 // the TF's range, so images of a run can be compared.
 #pragma once
 
@@ -27,6 +28,7 @@
 #include "insitu/outputs.h"
 #include "insitu/steering.h"
 #include "vk/device.h"
+#include "vk/cell_renderer.h"
 #include "vk/node_renderer.h"
 
 namespace pbvr::insitu {
@@ -83,17 +85,20 @@ class Adaptor {
  private:
   struct StepReport;
   using StepRender = core::Result<core::Image> (Adaptor::*)(vk::RenderStats&);
-  // The one place the particle modes are dispatched: what renders a step's image. Cell particles
-  // (issue 5) get their case here; steering re-renders stay node particles (the cheap preview).
-  static core::Status step_renderer(Mode mode, StepRender& render);
+  // The one place the particle modes are dispatched: what renders a step's image. Steering
+  // re-renders are node particles (the cheap preview) whenever there are any.
+  static StepRender step_renderer(Mode mode);
 
   explicit Adaptor(Options options) : options_(std::move(options)) {}
   core::Status run_step(const StepInput& step, StepReport& report);
   core::Status setup_topology(const StepInput& step, const core::ScalarField& scalar);
   core::Result<core::ScalarField> step_scalar(const core::MeshView& mesh) const;
+  core::Status setup_node_particles(core::MeshView geometry, const core::ScalarField& scalar);
   core::Status apply_tf(const core::TransferFunction& tf);
   core::Status poll_tf(bool& changed);
+  vk::RenderOptions render_options() const;
   core::Result<core::Image> render_nodes(vk::RenderStats& stats);
+  core::Result<core::Image> render_cells(vk::RenderStats& stats);
   core::Result<std::vector<std::filesystem::path>> write_images(const core::Image& image, const std::string& name);
   core::Status steer_locked();
   core::Status fault(Phase phase) const;
@@ -111,8 +116,10 @@ class Adaptor {
 
   mutable std::mutex mutex_;  // serializes execute, steer and the watcher
   std::unique_ptr<vk::Device> device_;
-  std::unique_ptr<vk::NodeRenderer> renderer_;
+  std::unique_ptr<vk::NodeRenderer> renderer_;  // node particles (in mode cell: the preview, node fields only)
   core::NodeParticles particles_;
+  std::unique_ptr<vk::CellRenderer> cell_renderer_;  // mode cell
+  core::CellParticles cell_particles_;
   std::optional<std::int64_t> topology_version_;  // of the mesh on the device
   std::int64_t node_count_ = 0, cell_count_ = 0;
   std::optional<core::NodeMap> merge_map_;        // when coincident nodes were merged

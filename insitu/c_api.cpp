@@ -148,11 +148,30 @@ core::Result<insitu::StepInput> step_input(const pbvr_mesh* mesh_in, const pbvr_
   return step;
 }
 
+static_assert(static_cast<int>(pbvr::vk::Sampler::uniform) == PBVR_SAMPLER_UNIFORM &&
+              static_cast<int>(pbvr::vk::Sampler::metropolis) == PBVR_SAMPLER_METROPOLIS &&
+              static_cast<int>(pbvr::vk::Sampler::rejection) == PBVR_SAMPLER_REJECTION);
+
 core::Result<insitu::Options> adaptor_options(const pbvr_options* in) {
   PBVR_ASSIGN_OR_RETURN(const pbvr_options c, read_struct(in, "options"));
   insitu::Options o;
   if (c.mode != PBVR_MODE_NODE && c.mode != PBVR_MODE_CELL) return error(Code::invalid_argument, cat("options.mode ", c.mode, " is neither node (0) nor cell (1)"));
   o.mode = c.mode == PBVR_MODE_NODE ? insitu::Mode::node : insitu::Mode::cell;
+  if (o.mode == insitu::Mode::node) {
+    for (const auto& [name, set] : {std::pair{"sampler", c.sampler != 0}, std::pair{"cell_radius", c.cell_radius != 0.0},
+                                    std::pair{"cell_radius_pixels", c.cell_radius_pixels != 0.0},
+                                    std::pair{"max_particles", c.max_particles != 0}}) {
+      if (set) return error(Code::invalid_argument, cat("options.", name, " applies to mode cell (PBVR_MODE_CELL) only"));
+    }
+  }
+  if (c.sampler != PBVR_SAMPLER_UNIFORM && c.sampler != PBVR_SAMPLER_METROPOLIS && c.sampler != PBVR_SAMPLER_REJECTION) {
+    return error(Code::invalid_argument, cat("options.sampler ", c.sampler, " is not uniform (0), metropolis (1) or rejection (2)"));
+  }
+  o.cells.sampler = static_cast<pbvr::vk::Sampler>(c.sampler);
+  o.cells.radius = c.cell_radius;
+  if (c.cell_radius_pixels != 0.0) o.cells.radius_pixels = c.cell_radius_pixels;
+  if (c.max_particles < 0) return error(Code::invalid_argument, cat("options.max_particles ", c.max_particles, " is negative"));
+  o.cells.max_particles = static_cast<std::uint64_t>(c.max_particles);
   if (c.output_dir == nullptr) return error(Code::invalid_argument, "options.output_dir is required");
   o.output_dir = c.output_dir;
   if (c.file_template != nullptr) o.file_template = c.file_template;

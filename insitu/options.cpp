@@ -114,6 +114,13 @@ core::Status check_options(const Options& o) {
   }
   if (o.camera.fovy && o.camera.ortho) return error(Code::invalid_argument, "options fovy and ortho exclude each other");
   if (o.tf.empty()) return error(Code::invalid_argument, "option tf: empty");
+  if (o.mode == Mode::cell) {
+    PBVR_TRY(in_range("cell_radius", o.cells.radius, 0.0, 1e30));
+    PBVR_TRY(in_range("cell_radius_pixels", o.cells.radius_pixels, 0.0, 1e4));
+    if (!(o.cells.radius > 0.0) && !(o.cells.radius_pixels > 0.0)) {
+      return error(Code::invalid_argument, "mode cell needs a particle radius: cell_radius or cell_radius_pixels > 0");
+    }
+  }
   return FileTemplate::parse(o.file_template).status();
 }
 

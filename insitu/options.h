@@ -14,6 +14,7 @@
 
 #include "core/scene_setup.h"
 #include "core/status.h"
+#include "vk/cell_renderer.h"
 
 namespace pbvr::insitu {
 
@@ -24,6 +25,7 @@ enum class Phase { mesh_setup, scalars, render, write };
 
 struct Options {
   Mode mode = Mode::node;
+  vk::CellSettings cells;  // mode cell: sampler, radius (world or pixels), particle budget
   std::filesystem::path output_dir;
   std::string file_template = "pbvr_{cycle:06d}";
   std::optional<std::string> field;  // NAME[:component]; default: the first node field

@@ -31,6 +31,9 @@ module pbvr
     enumerator :: PBVR_MODE_NODE = 0, PBVR_MODE_CELL = 1
   end enum
   enum, bind(c)
+    enumerator :: PBVR_SAMPLER_UNIFORM = 0, PBVR_SAMPLER_METROPOLIS = 1, PBVR_SAMPLER_REJECTION = 2
+  end enum
+  enum, bind(c)
     enumerator :: PBVR_OUTPUT_PNG = 1, PBVR_OUTPUT_EXR = 2
   end enum
   enum, bind(c)
@@ -40,7 +43,7 @@ module pbvr
 
   ! sizeof() of the C structs (ABI version 1); the abi test compares them with C and c_sizeof.
   integer(c_int32_t), parameter :: PBVR_ARRAY_SIZE = 40, PBVR_FIELD_SIZE = 384, PBVR_MESH_SIZE = 368, &
-                                   PBVR_STATE_SIZE = 32, PBVR_OPTIONS_SIZE = 248
+                                   PBVR_STATE_SIZE = 32, PBVR_OPTIONS_SIZE = 280
 
   type, bind(c) :: pbvr_array
     type(c_ptr) :: data = c_null_ptr
@@ -112,6 +115,11 @@ module pbvr
     real(c_double) :: ortho_height = 0
     real(c_double) :: background(3) = 0
     real(c_double) :: steering_interval_s = 0
+    integer(c_int32_t) :: sampler = PBVR_SAMPLER_UNIFORM
+    integer(c_int32_t) :: reserved = 0
+    real(c_double) :: cell_radius = 0
+    real(c_double) :: cell_radius_pixels = 0
+    integer(c_int64_t) :: max_particles = 0
   end type pbvr_options
 
   interface

@@ -89,8 +89,15 @@ typedef enum pbvr_association {
 /* The particle process (method.md). */
 typedef enum pbvr_mode {
   PBVR_MODE_NODE = 0, /* node particles: the preview; a TF change is a table upload */
-  PBVR_MODE_CELL = 1  /* cell particles: not in this version (PBVR_UNSUPPORTED) */
+  PBVR_MODE_CELL = 1  /* cell particles: the quality image; a TF change re-counts the cells */
 } pbvr_mode;
+
+/* How cell particles are placed in their cell (pbvr_options.sampler; method.md §4). */
+typedef enum pbvr_sampler {
+  PBVR_SAMPLER_UNIFORM = 0,    /* uniform in the cell, the node-interpolated scalar at the point */
+  PBVR_SAMPLER_METROPOLIS = 1, /* density following sigma(S(x)) within the cell */
+  PBVR_SAMPLER_REJECTION = 2   /* the same density by rejection (a check of the Metropolis chain) */
+} pbvr_sampler;
 
 /* Image files per step, as bits of pbvr_options.outputs. */
 typedef enum pbvr_output {
@@ -206,6 +213,12 @@ typedef struct pbvr_options {
   /* How often the watcher thread checks the TF file between steps; 0: 1 s; < 0: no thread (the
    * file is then checked by pbvr_execute and pbvr_steer only). */
   double steering_interval_s;
+  /* Cell particles (mode PBVR_MODE_CELL); the node mode refuses non-zero values. */
+  int32_t sampler;           /* pbvr_sampler */
+  int32_t reserved;
+  double cell_radius;        /* particle radius in world units; 0: cell_radius_pixels */
+  double cell_radius_pixels; /* radius in pixels at the camera's focal distance; 0: 1 */
+  int64_t max_particles;     /* per repetition: above it the radius grows to keep sigma; 0: none */
 } pbvr_options;
 
 /* Initializers: struct_size set, everything else 0 (the defaults), without warnings under
@@ -230,7 +243,7 @@ typedef struct pbvr_handle pbvr_handle;
  * Returns PBVR_OK; PBVR_INVALID_ARGUMENT (NULL options or out, struct_size too small, a value
  * out of range, an unknown template placeholder, an unreadable or invalid TF); PBVR_IO_ERROR
  * (output_dir cannot be created, or holds an earlier run's output and overwrite is 0);
- * PBVR_UNSUPPORTED (mode PBVR_MODE_CELL, a struct with unknown non-zero fields);
+ * PBVR_UNSUPPORTED (a struct with unknown non-zero fields);
  * PBVR_DEVICE_ERROR (no usable Vulkan device); PBVR_OUT_OF_MEMORY; PBVR_INTERNAL. */
 pbvr_status pbvr_initialize(const pbvr_options* options, pbvr_handle** out);
 
@@ -245,7 +258,8 @@ pbvr_status pbvr_initialize(const pbvr_options* options, pbvr_handle** out);
 pbvr_status pbvr_execute(pbvr_handle* handle, const pbvr_mesh* mesh, const pbvr_state* state);
 
 /* Checks the TF file now (the watcher thread does the same every steering_interval_s). When it
- * changed and parses, it is applied and the latest step is re-rendered with node particles at
+ * changed and parses, it is applied and the latest step is re-rendered with node particles (the
+ * preview; also in mode PBVR_MODE_CELL, unless the field is a cell field) at
  * once and written as its own image (NAME_tfK, K = the TF's revision); when it is torn or invalid
  * the old TF is kept and the problem returned. No TF file (a preset) or no step yet: PBVR_OK.
  * Returns PBVR_OK; PBVR_INVALID_ARGUMENT (invalid TF file); PBVR_IO_ERROR; PBVR_OUT_OF_MEMORY;

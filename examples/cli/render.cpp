@@ -15,6 +15,7 @@
 #include "core/merge.h"
 #include "core/node_particles.h"
 #include "examples/cli/commands.h"
+#include "examples/cli/mode_options.h"
 #include "examples/cli/scene_options.h"
 #include "core/cell_particles.h"
 #include "vk/cell_renderer.h"
@@ -39,20 +40,6 @@ core::Result<vk::RenderOptions> render_options(const Args& args) {
   return r;
 }
 
-core::Result<vk::CellSettings> cell_options(const Args& args) {
-  vk::CellSettings c;
-  const std::string sampler = args.get("sampler").value_or("uniform");
-  if (sampler == "uniform") c.sampler = vk::Sampler::uniform;
-  else if (sampler == "metropolis") c.sampler = vk::Sampler::metropolis;
-  else if (sampler == "rejection") c.sampler = vk::Sampler::rejection;
-  else return core::error(core::Code::invalid_argument, core::cat("--sampler: '", sampler, "' is not uniform, metropolis or rejection"));
-  PBVR_ASSIGN_OR_RETURN(c.radius, real_option(args, "radius", 0.0));
-  PBVR_ASSIGN_OR_RETURN(c.radius_pixels, real_option(args, "radius-pixels", 1.0));
-  PBVR_ASSIGN_OR_RETURN(const double budget, real_option(args, "max-particles", 0.0));
-  c.max_particles = static_cast<std::uint64_t>(budget);
-  return c;
-}
-
 nlohmann::json stats_json(const vk::RenderStats& stats) {
   return {{"projection_s", stats.projection_s},     {"device_projection_s", stats.device_projection_s},
           {"readback_s", stats.readback_s},         {"particles_drawn", stats.drawn},
@@ -73,25 +60,19 @@ struct ModeRenderer {
 int run_render(std::span<char* const> argv) {
   std::vector<OptionSpec> specs = scene_option_specs();
   for (const char* flag : {"shading"}) specs.push_back({flag, false});
-  for (const char* value : {"mode", "repetitions", "subpixel", "density", "seed", "report", "radius-cap", "line-radius",
-                            "line-radius-px", "merge-nodes", "device", "sampler", "radius", "radius-pixels", "max-particles"}) {
+  for (const char* value : {"repetitions", "subpixel", "density", "seed", "report", "radius-cap", "line-radius", "line-radius-px",
+                            "merge-nodes", "device"}) {
     specs.push_back({value, true});
   }
+  for (const OptionSpec& spec : mode_option_specs()) specs.push_back(spec);
   auto args = parse_args(argv, specs, "render");
   if (!args.ok()) return report_failure(args.status().message);
   auto options = scene_options(*args);
   if (!options.ok()) return report_failure(options.status().message);
-  const std::string mode = args->get("mode").value_or("node");
-  if (mode != "node" && mode != "cell") return report_failure(core::cat("--mode: '", mode, "' is neither node nor cell"));
-  // An option of the other mode is a mistake, not something to ignore silently.
-  const auto node_only = {"density", "shading", "radius-cap", "line-radius", "line-radius-px", "merge-nodes"};
-  const auto cell_only = {"sampler", "radius", "radius-pixels", "max-particles"};
-  for (const char* name : mode == "node" ? cell_only : node_only) {
-    if (args->has(name)) return report_failure(core::cat("--", name, " applies to --mode ", mode == "node" ? "cell" : "node", " only"));
-  }
-  if (args->has("radius") && args->has("radius-pixels")) return report_failure("--radius and --radius-pixels exclude each other");
-  auto cell_settings = cell_options(*args);
-  if (!cell_settings.ok()) return report_failure(cell_settings.status().message);
+  auto choice = mode_options(*args, {"density", "shading", "radius-cap", "line-radius", "line-radius-px", "merge-nodes"});
+  if (!choice.ok()) return report_failure(choice.status().message);
+  const std::string mode = choice->cell ? "cell" : "node";
+  const vk::CellSettings* cell_settings = &choice->cells;
   const std::string density_name = args->get("density").value_or("dual");
   if (density_name != "claim" && density_name != "dual") return report_failure(core::cat("--density: '", density_name, "' is neither claim nor dual"));
   const std::string merge = args->get("merge-nodes").value_or("auto");

@@ -1,4 +1,4 @@
-// pbvr replay SERIES.pvd [scene options] [--mode node] [--repetitions R] [--subpixel L] [--seed S]
+// pbvr replay SERIES.pvd [scene options] [--mode node|cell] [cell options] [--repetitions R] [--subpixel L] [--seed S]
 //   [--steps a:b:c] [--exr] [--device SEL] -o DIR [--force]
 //
 // Re-renders a saved time series (pbvr's own save-data output or another tool's, e.g. MFEM's
@@ -11,6 +11,7 @@
 #include "core/io/parse.h"
 #include "core/io/readers.h"
 #include "examples/cli/commands.h"
+#include "examples/cli/mode_options.h"
 #include "examples/cli/scene_options.h"
 #include "insitu/adaptor.h"
 
@@ -56,9 +57,9 @@ bool same_geometry(const core::Mesh& a, const core::Mesh& b) {
 
 core::Result<insitu::Options> replay_options(const Args& args, const SceneOptions& scene) {
   insitu::Options o;
-  const std::string mode = args.get("mode").value_or("node");
-  if (mode != "node" && mode != "cell") return error(Code::invalid_argument, cat("--mode: '", mode, "' is neither node nor cell"));
-  o.mode = mode == "node" ? insitu::Mode::node : insitu::Mode::cell;
+  PBVR_ASSIGN_OR_RETURN(const ModeChoice choice, mode_options(args, {}));
+  o.mode = choice.cell ? insitu::Mode::cell : insitu::Mode::node;
+  o.cells = choice.cells;
   if (scene.tf_specs.size() > 1) return error(Code::invalid_argument, "replay takes one --tf (edit the file to steer)");
   if (!scene.tf_specs.empty()) o.tf = scene.tf_specs.front();
   o.output_dir = scene.output;
@@ -87,7 +88,8 @@ core::Result<insitu::Options> replay_options(const Args& args, const SceneOption
 
 int run_replay(std::span<char* const> argv) {
   std::vector<OptionSpec> specs = scene_option_specs();
-  for (const char* value : {"mode", "repetitions", "subpixel", "seed", "steps", "device"}) specs.push_back({value, true});
+  for (const char* value : {"repetitions", "subpixel", "seed", "steps", "device"}) specs.push_back({value, true});
+  for (const OptionSpec& spec : mode_option_specs()) specs.push_back(spec);
   specs.push_back({"exr", false});
   auto args = parse_args(argv, specs, "replay");
   if (!args.ok()) return report_failure(args.status().message);

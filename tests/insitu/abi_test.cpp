@@ -34,6 +34,7 @@ const std::map<std::string, long long>& c_values() {
       PBVR_C_VALUE(PBVR_SHAPE_WEDGE), PBVR_C_VALUE(PBVR_SHAPE_PYRAMID),
       PBVR_C_VALUE(PBVR_ASSOCIATION_VERTEX), PBVR_C_VALUE(PBVR_ASSOCIATION_ELEMENT),
       PBVR_C_VALUE(PBVR_MODE_NODE), PBVR_C_VALUE(PBVR_MODE_CELL),
+      PBVR_C_VALUE(PBVR_SAMPLER_UNIFORM), PBVR_C_VALUE(PBVR_SAMPLER_METROPOLIS), PBVR_C_VALUE(PBVR_SAMPLER_REJECTION),
       PBVR_C_VALUE(PBVR_OUTPUT_PNG), PBVR_C_VALUE(PBVR_OUTPUT_EXR),
       PBVR_C_VALUE(PBVR_CAMERA_EYE), PBVR_C_VALUE(PBVR_CAMERA_TARGET), PBVR_C_VALUE(PBVR_CAMERA_UP),
       PBVR_C_VALUE(PBVR_CAMERA_FOVY), PBVR_C_VALUE(PBVR_CAMERA_ORTHO),
@@ -65,6 +66,9 @@ TEST(Abi, EnumValuesArePinned) {
   EXPECT_EQ(PBVR_ASSOCIATION_ELEMENT, 1);
   EXPECT_EQ(PBVR_MODE_NODE, 0);
   EXPECT_EQ(PBVR_MODE_CELL, 1);
+  EXPECT_EQ(PBVR_SAMPLER_UNIFORM, 0);
+  EXPECT_EQ(PBVR_SAMPLER_METROPOLIS, 1);
+  EXPECT_EQ(PBVR_SAMPLER_REJECTION, 2);
   EXPECT_EQ(PBVR_OUTPUT_PNG, 1);
   EXPECT_EQ(PBVR_OUTPUT_EXR, 2);
   EXPECT_EQ(PBVR_CAMERA_EYE, 1);
@@ -107,7 +111,7 @@ TEST(Abi, StructLayoutsArePinned) {
   EXPECT_EQ(offsetof(pbvr_state, time), 16u);
   EXPECT_EQ(offsetof(pbvr_state, solver_step_s), 24u);
 
-  EXPECT_EQ(sizeof(pbvr_options), 248u);
+  EXPECT_EQ(sizeof(pbvr_options), 280u);
   EXPECT_EQ(offsetof(pbvr_options, mode), 4u);
   EXPECT_EQ(offsetof(pbvr_options, output_dir), 8u);
   EXPECT_EQ(offsetof(pbvr_options, file_template), 16u);
@@ -136,6 +140,10 @@ TEST(Abi, StructLayoutsArePinned) {
   EXPECT_EQ(offsetof(pbvr_options, ortho_height), 208u);
   EXPECT_EQ(offsetof(pbvr_options, background), 216u);
   EXPECT_EQ(offsetof(pbvr_options, steering_interval_s), 240u);
+  EXPECT_EQ(offsetof(pbvr_options, sampler), 248u);
+  EXPECT_EQ(offsetof(pbvr_options, cell_radius), 256u);
+  EXPECT_EQ(offsetof(pbvr_options, cell_radius_pixels), 264u);
+  EXPECT_EQ(offsetof(pbvr_options, max_particles), 272u);
 }
 
 TEST(Abi, C99SeesTheSameStructs) {

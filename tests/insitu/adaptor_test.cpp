@@ -340,13 +340,74 @@ TEST_F(AdaptorTest, RefusesAnEarlierRunsOutputUnlessOverwrite) {
   EXPECT_TRUE(Adaptor::create(o).ok());
 }
 
-TEST_F(AdaptorTest, CellModeIsRefusedUntilItExists) {
+// Mode cell: every step with cell particles (fields-only steps keep the cells on the device and
+// render what a fresh setup renders), and a TF change re-renders the latest step at once with
+// node particles, the cheap preview.
+TEST_F(AdaptorTest, CellModeRendersStepsAndSteersWithTheNodePreview) {
+  const auto tf = dir_.path() / "steer.json";
+  write_text(tf, preset("before", 0.6));
   Options o = options();
   o.mode = Mode::cell;
-  auto a = Adaptor::create(o);
-  ASSERT_FALSE(a.ok());
-  EXPECT_EQ(a.status().code, Code::unsupported);
-  EXPECT_NE(a.status().message.find("mode cell"), std::string::npos);
+  o.cells.radius_pixels = 1.5;
+  o.tf = tf.string();
+  o.range.range = std::array<double, 2>{0.0, 1.0};
+  o.exr = true;
+  o.steering_interval_s = 3600.0;
+  auto a = checked(o);
+  const core::Mesh m0 = box(0.0), m1 = box(0.7);
+  ASSERT_TRUE(a->execute(step(m0, 1, 0)).ok()) << a->last_error();
+  ASSERT_TRUE(a->execute(step(m1, 1, 1)).ok()) << a->last_error();
+  EXPECT_EQ(a->stats().mesh_setups, 1u);
+  EXPECT_EQ(a->stats().scalar_updates, 1u);
+  auto lines = log_lines(o.output_dir);
+  EXPECT_EQ(lines.back()["mode"], "cell");
+  EXPECT_GT(lines.back()["particles_drawn"].get<std::uint64_t>(), 0u);
+
+  Options fresh_options = o;
+  fresh_options.output_dir = dir_.path() / "fresh";
+  auto fresh = checked(fresh_options);
+  ASSERT_TRUE(fresh->execute(step(m1, 1, 1)).ok()) << fresh->last_error();
+  auto updated_image = core::read_exr(o.output_dir / "pbvr.cdb/image/pbvr_000001.exr");
+  auto fresh_image = core::read_exr(fresh_options.output_dir / "pbvr.cdb/image/pbvr_000001.exr");
+  ASSERT_TRUE(updated_image.ok() && fresh_image.ok());
+  EXPECT_EQ(core::compare_rgb(*updated_image, *fresh_image)->max_abs, 0.0);
+  EXPECT_GT(updated_image->rgba[4 * (24 * 48 + 24) + 3], 0.0f);  // the box covers the centre
+
+  write_atomically(tf, preset("after", 0.9));
+  ASSERT_TRUE(a->run_watcher_check(std::chrono::seconds(60)));
+  EXPECT_EQ(a->stats().steering_renders, 1u);
+  lines = log_lines(o.output_dir);
+  EXPECT_EQ(lines.back()["event"], "steer");
+  EXPECT_EQ(lines.back()["mode"], "node");
+  EXPECT_TRUE(std::filesystem::exists(o.output_dir / "pbvr.cdb/image/pbvr_000001_tf1.exr"));
+}
+
+// A cell field has no node values: cell mode renders it, and steering re-renders with cells.
+TEST_F(AdaptorTest, CellModeRendersACellFieldAndSteersWithCells) {
+  const auto tf = dir_.path() / "steer.json";
+  write_text(tf, preset("before", 0.6));
+  Options o = options();
+  o.mode = Mode::cell;
+  o.field = "q";
+  o.tf = tf.string();
+  o.steering_interval_s = 3600.0;
+  auto a = checked(o);
+  ASSERT_TRUE(a->execute(step(box(0.0), 1, 0)).ok()) << a->last_error();
+  write_atomically(tf, preset("after", 0.9));
+  ASSERT_TRUE(a->run_watcher_check(std::chrono::seconds(60)));
+  const auto lines = log_lines(o.output_dir);
+  EXPECT_EQ(lines.back()["event"], "steer");
+  EXPECT_EQ(lines.back()["mode"], "cell");
+}
+
+TEST(CheckOptions, CellModeNeedsARadius) {
+  Options o;
+  o.output_dir = "out";
+  o.mode = Mode::cell;
+  o.cells.radius_pixels = 0.0;
+  const core::Status s = check_options(o);
+  EXPECT_EQ(s.code, Code::invalid_argument);
+  EXPECT_NE(s.message.find("needs a particle radius"), std::string::npos) << s.message;
 }
 
 TEST_F(AdaptorTest, SavedStepsFormAPvdSeries) {

@@ -100,14 +100,41 @@ TEST(CApi, FailedInitializeStillGivesAHandleThatSaysWhy) {
   EXPECT_EQ(pbvr_finalize(nullptr), PBVR_OK);
 }
 
-TEST(CApi, CellModeIsUnsupportedForNow) {
+TEST(CApi, CellModeTakesItsOptionsAndTheNodeModeRefusesThem) {
   TempDir dir;
+  {
+    pbvr_options o = small_options((dir / "node").string());
+    o.max_particles = 1000;
+    pbvr::Adaptor adaptor(o);
+    EXPECT_EQ(adaptor.status(), PBVR_INVALID_ARGUMENT);
+    EXPECT_NE(adaptor.last_error().find("options.max_particles applies to mode cell"), std::string::npos) << adaptor.last_error();
+  }
+  {
+    pbvr_options o = small_options((dir / "sampler").string());
+    o.mode = PBVR_MODE_CELL;
+    o.sampler = 7;
+    pbvr::Adaptor adaptor(o);
+    EXPECT_EQ(adaptor.status(), PBVR_INVALID_ARGUMENT);
+    EXPECT_NE(adaptor.last_error().find("options.sampler 7"), std::string::npos) << adaptor.last_error();
+  }
   const std::string out = (dir / "cell").string();
   pbvr_options o = small_options(out);
   o.mode = PBVR_MODE_CELL;
+  o.sampler = PBVR_SAMPLER_METROPOLIS;
+  o.cell_radius_pixels = 2.0;
   pbvr::Adaptor adaptor(o);
-  EXPECT_EQ(adaptor.status(), PBVR_UNSUPPORTED);
-  EXPECT_NE(adaptor.last_error().find("mode cell"), std::string::npos) << adaptor.last_error();
+  ASSERT_EQ(adaptor.status(), PBVR_OK) << adaptor.last_error();
+  Solver solver;
+  for (int step = 0; step < 2; ++step) {
+    solver.advance(step);
+    pbvr::Mesh mesh = solver.mesh();
+    ASSERT_EQ(adaptor.execute(mesh, step, 0.1 * step, 0.02), PBVR_OK) << adaptor.last_error();
+  }
+  const auto stats = about(adaptor)["stats"];
+  EXPECT_EQ(stats["renders"], 2);
+  EXPECT_EQ(stats["mesh_setups"], 1);
+  EXPECT_EQ(stats["validation_messages"], 0);
+  EXPECT_TRUE(std::filesystem::exists(dir / "cell/pbvr.cdb/image/pbvr_000001.png"));
 }
 
 TEST(CApi, StructSizeDecidesWhatIsRead) {

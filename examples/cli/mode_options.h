@@ -1,0 +1,25 @@
+// The particle process of pbvr render and pbvr replay: --mode node|cell and the cell mode's
+// options (--sampler, --radius | --radius-pixels, --max-particles); an option of the other mode
+// is refused rather than silently ignored.
+#pragma once
+
+#include <initializer_list>
+#include <vector>
+
+#include "examples/cli/args.h"
+#include "vk/cell_renderer.h"
+
+namespace pbvr::cli {
+
+struct ModeChoice {
+  bool cell = false;
+  vk::CellSettings cells;
+};
+
+// The valued options mode_options() reads.
+std::vector<OptionSpec> mode_option_specs();
+
+// `node_only`: the command's options that apply to the node mode only.
+core::Result<ModeChoice> mode_options(const Args& args, std::initializer_list<const char*> node_only);
+
+}  // namespace pbvr::cli

@@ -38,24 +38,28 @@ constexpr double kKvsSeconds = 1.62;          // KVS: 0.65 s generation + 0.97 s
 struct Sequence {
   std::function<void()> setup;
   std::function<core::Image(int tf)> draw;
-  std::function<nlohmann::json()> describe;  // counts of the last draw
+  std::function<nlohmann::json()> describe;  // the mode, and what its last draw found
+  std::function<std::uint64_t()> drawn;       // particles of the last draw
 };
 
 nlohmann::json run_sequence(const Sequence& seq, const std::vector<core::Image>& references, int runs) {
   std::vector<bench::Timing> phases(3);  // initial draw, 1st change, 2nd change
   std::vector<core::Image> images(3);
+  std::vector<std::uint64_t> drawn(3);
   for (int run = -1; run < runs; ++run) {  // run -1: the warm-up
     for (int phase = 0; phase < 3; ++phase) {
       const auto started = Clock::now();
       if (phase == 0) seq.setup();
       images[phase] = seq.draw(phase);
       if (run >= 0) phases[phase].seconds.push_back(since(started));
+      drawn[phase] = seq.drawn();
     }
   }
   nlohmann::json out = seq.describe();
   const char* names[] = {"initial_draw", "tf_change_1", "tf_change_2"};
   for (int phase = 0; phase < 3; ++phase) {
     out[names[phase]] = phases[phase].to_json();
+    out[std::string(names[phase]) + "_particles_per_repetition"] = drawn[phase] / kRepetitions;
     out[std::string(names[phase]) + "_psnr_db"] = core::compare_rgb(images[phase], references[phase])->psnr;
   }
   return out;
@@ -78,13 +82,16 @@ nlohmann::json run_scene(vk::Device& device, const std::string& name, core::Mesh
   }
   const core::MeshView view = mesh.view();
   const core::ScalarField scalar = must(core::select_scalar(view, {field, core::FieldSelector::kMagnitude}), "field");
-  // The initial TF, then two changes: another colour map with a steeper ramp, and a third map
-  // with half the opacity.
+  // The initial TF (a ramp 0 -> 1), then two changes: another colour map with the quadratic ramp
+  // alpha = x^2 (sampled at 17 points), and a third map with half the first opacity.
   std::vector<core::TransferFunction> tfs;
   tfs.push_back(*core::builtin_preset("viridis"));
   tfs.push_back(*core::builtin_preset("cool to warm"));
-  tfs[1].opacity = tfs[0].opacity;
-  for (auto& p : tfs[1].opacity) p.alpha *= p.alpha;
+  tfs[1].opacity.clear();
+  for (int k = 0; k <= 16; ++k) {
+    const double x = k / 16.0;
+    tfs[1].opacity.push_back({x, x * x, 0.5, 0.0});
+  }
   tfs.push_back(*core::builtin_preset("inferno"));
   tfs[2].opacity = tfs[0].opacity;
   for (auto& p : tfs[2].opacity) p.alpha *= 0.5;
@@ -123,7 +130,7 @@ nlohmann::json run_scene(vk::Device& device, const std::string& name, core::Mesh
           (void)renderer->set_transfer_function(tables[tf]);
           return must(renderer->render(camera, options, &stats), "node render");
         },
-        [&] { return nlohmann::json{{"mode", "node"}, {"particles_per_repetition", stats.drawn / kRepetitions}}; }};
+        [&] { return nlohmann::json{{"mode", "node"}}; }, [&] { return stats.drawn; }};
     out["runs"].push_back(run_sequence(node, references, runs));
   }
 
@@ -163,19 +170,20 @@ nlohmann::json run_scene(vk::Device& device, const std::string& name, core::Mesh
         },
         [&] {
           return nlohmann::json{{"mode", sampler == vk::Sampler::uniform ? "cell, uniform" : "cell, metropolis"},
-                                {"particles_per_repetition", stats.drawn / kRepetitions},
                                 {"last_run_count_s", count_s},
                                 {"last_run_projection_s", projection_s}};
-        }};
+        },
+        [&] { return stats.drawn; }};
     nlohmann::json row = run_sequence(cell, references, runs);
     row["speedup_tf_change_vs_kvs"] = kKvsSeconds / row["tf_change_1"]["median_s"].get<double>();
     out["runs"].push_back(row);
   }
   for (const auto& row : out["runs"]) {
-    std::cerr << "  " << row["mode"].get<std::string>() << ": " << row["particles_per_repetition"] << " particles/rep";
+    std::cerr << "  " << row["mode"].get<std::string>() << ":";
     for (const char* phase : {"initial_draw", "tf_change_1", "tf_change_2"}) {
-      std::cerr << ", " << phase << " " << row[phase]["median_s"].get<double>() << " s ("
-                << row[std::string(phase) + "_psnr_db"].get<double>() << " dB)";
+      std::cerr << " " << phase << " " << row[phase]["median_s"].get<double>() << " s ("
+                << row[std::string(phase) + "_psnr_db"].get<double>() << " dB, "
+                << row[std::string(phase) + "_particles_per_repetition"] << " particles/rep)";
     }
     std::cerr << "\n";
   }
@@ -191,7 +199,10 @@ int main(int argc, char** argv) {
     const std::string a = argv[i];
     if (a == "--force") force = true;
     else if (a == "--quick") quick = true;
-    else out = a;
+    else if (a.size() > 1 && a[0] == '-') {
+      std::cerr << "pbvr_bench_modes: unknown option " << a << "\nusage: pbvr_bench_modes [REPORT.json|-] [--force] [--quick]\n";
+      return 2;
+    } else out = a;
   }
   auto device = must(vk::create_device({}), "device");
   nlohmann::json report = {{"benchmark", "Fig. 3: node vs cell particles, initial draw and TF changes"},

@@ -166,6 +166,20 @@ Result<CellParticles> build_cell_particles(const MeshView& mesh, const ScalarFie
     c.jacobian_bound = static_cast<float>(jacobian_bound(type, pts) * (1.0 + 1e-6));  // float round-off margin
     out.solid[e] = 1;
   }
+  // A mesh of surface or line cells only would render as the bare background: say so instead.
+  // (No cells at all is an empty piece, e.g. of a partitioned mesh: the background is right.)
+  if (mesh.cell_count > 0 && std::find(out.solid.begin(), out.solid.end(), 1) == out.solid.end()) {
+    const bool any_solid_type = [&] {
+      for (std::int64_t e = 0; e < mesh.cell_count; ++e) {
+        if (dimension(mesh.cell_type(e)) == 3) return true;
+      }
+      return false;
+    }();
+    return error(Code::invalid_argument, any_solid_type ? cat("cell particles need solid cells of non-zero volume; all ", mesh.cell_count,
+                                                              " solid cells of this mesh have zero volume")
+                                                        : cat("cell particles live in solid cells; this mesh has only surface or line "
+                                                              "cells (", mesh.cell_count, "): use the node mode"));
+  }
   PBVR_TRY(set_cell_scalars(out, scalar));
   return out;
 }

@@ -1,6 +1,7 @@
 #include "core/render_params.h"
 
 #include <cmath>
+#include <limits>
 
 namespace pbvr::core {
 
@@ -28,7 +29,8 @@ gpu::RenderParams render_params(const Camera& camera, const TransferTable& table
   p.subpixel = static_cast<std::uint32_t>(s.subpixel_level);
   p.repetitions = static_cast<std::uint32_t>(s.repetitions);
   p.dt = static_cast<float>(s.dt);
-  p.radius_cap = static_cast<float>(s.radius_cap_pixels * s.subpixel_level);
+  p.radius_cap = s.radius_cap_pixels > 0.0 ? static_cast<float>(s.radius_cap_pixels * s.subpixel_level)
+                                           : std::numeric_limits<float>::infinity();
   // Perspective: a near plane a millionth of the way to the target keeps depths positive.
   p.near_depth = p.orthographic ? 0.0f : static_cast<float>(1e-6 * camera.view_depth(camera.target));
   p.line_radius = static_cast<float>(s.line_radius);

@@ -19,7 +19,11 @@ struct ParticleSettings {
   double dt = 0.0;            // > 0
   glm::dvec3 background{0.0};
   bool shading = false;       // Lambert shading from node gradients
-  double radius_cap_pixels = 64.0;
+  // Particle radii above this many pixels are capped (counted). 0: no cap. A footprint is
+  // clipped to the image, so one particle never costs more than the image's samples, while any
+  // cap shrinks the coverage of the particles it bites (a fixed 64 px made a camera inside the
+  // volume 12 dB and a 1000x zoom 10 dB worse: tests/vk/stability_test.cpp).
+  double radius_cap_pixels = 0.0;
   double line_radius = 0.0;         // world radius of rod particles; 0: line_radius_pixels
   double line_radius_pixels = 1.0;
 };

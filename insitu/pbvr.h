@@ -218,7 +218,8 @@ typedef struct pbvr_options {
   int32_t reserved;
   double cell_radius;        /* particle radius in world units; 0: cell_radius_pixels */
   double cell_radius_pixels; /* radius in pixels at the camera's focal distance; 0: 1 */
-  int64_t max_particles;     /* per repetition: above it the radius grows to keep sigma; 0: none */
+  int64_t max_particles;     /* per repetition: above it the radius grows to keep sigma; 0: 16 per
+                                sample of the image (more cannot show) */
 } pbvr_options;
 
 /* Initializers: struct_size set, everything else 0 (the defaults), without warnings under

@@ -101,10 +101,12 @@ core::Result<core::Image> CellRenderer::render(const core::Camera& camera, const
   // The radius, then the budget: fewer, larger particles keep sigma = rho pi r^2.
   double radius = cells.radius > 0.0 ? cells.radius : cells.radius_pixels * camera.pixel_size_at_depth(camera.view_depth(camera.target));
   double expected = sigma_volume_ / (3.14159265358979323846 * radius * radius);
-  const bool budget = cells.max_particles > 0 && expected > static_cast<double>(cells.max_particles);
+  const double most = cells.max_particles > 0 ? static_cast<double>(cells.max_particles)
+                                             : kAutoParticlesPerSample * static_cast<double>(params.sample_count);
+  const bool budget = expected > most;
   if (budget) {
-    radius *= std::sqrt(expected / static_cast<double>(cells.max_particles));
-    expected = static_cast<double>(cells.max_particles);
+    radius *= std::sqrt(expected / most);
+    expected = most;
   }
   params.cell_radius = static_cast<float>(radius);
   const Buffer* count_buffers[] = {&projector_->params(), &projector_->table_buffer(), &nodes_, &counts_, &prefix_, &blocks_,

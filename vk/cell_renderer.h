@@ -19,11 +19,18 @@ namespace pbvr::vk {
 
 enum class Sampler : std::uint32_t { uniform = 0, metropolis = 1, rejection = 2 };
 
+// The default particle budget per repetition, per sample (W L x H L): a sample behind 16
+// particles of one repetition is covered with probability 1 - e^-16, so more cannot show (they
+// would only cost: zoomed far in, the radius of 1 pixel makes cells hold millions).
+inline constexpr double kAutoParticlesPerSample = 16.0;
+
 struct CellSettings {
   Sampler sampler = Sampler::uniform;
   double radius = 0.0;         // world units; 0: radius_pixels
   double radius_pixels = 1.0;  // the particle's radius in pixels at the camera's focal distance
-  std::uint64_t max_particles = 0;  // per repetition; 0: no budget
+  // Per repetition; 0: kAutoParticlesPerSample per sample of the image. Above it the radius
+  // grows so that sigma = rho pi r^2 holds with fewer particles.
+  std::uint64_t max_particles = 0;
   std::uint32_t max_per_cell = 1u << 16;
 };
 

@@ -17,7 +17,9 @@ core::Status submit_and_wait(const Device& device, const std::function<void(VkCo
     const Device& d;
     VkCommandBuffer c;
     VkFence f = VK_NULL_HANDLE;
+    bool pending = false;  // still executing: freeing would be invalid, so both are left to the device
     ~Cleanup() {
+      if (pending) return;
       if (f != VK_NULL_HANDLE) vkDestroyFence(d.device, f, nullptr);
       vkFreeCommandBuffers(d.device, d.command_pool, 1, &c);
     }
@@ -36,6 +38,7 @@ core::Status submit_and_wait(const Device& device, const std::function<void(VkCo
   const auto timeout = static_cast<std::uint64_t>(std::chrono::nanoseconds(kSubmitTimeout).count());
   const VkResult waited = vkWaitForFences(device.device, 1, &cleanup.f, VK_TRUE, timeout);
   if (waited == VK_TIMEOUT) {
+    cleanup.pending = true;
     return core::error(core::Code::device_error, core::cat("the device did not finish within ", kSubmitTimeout.count(), " s"));
   }
   return vk_status(waited, "vkWaitForFences");

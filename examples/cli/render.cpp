@@ -35,6 +35,7 @@ core::Result<vk::RenderOptions> render_options(const Args& args) {
   PBVR_ASSIGN_OR_RETURN(const int seed, int_option(args, "seed", 0, 0, 2147483647));
   r.seed = static_cast<std::uint32_t>(seed);
   PBVR_ASSIGN_OR_RETURN(r.radius_cap_pixels, real_option(args, "radius-cap", r.radius_cap_pixels));
+  if (r.radius_cap_pixels < 0.0) return core::error(core::Code::invalid_argument, "--radius-cap: must be positive (0: no cap)");
   PBVR_ASSIGN_OR_RETURN(r.line_radius, real_option(args, "line-radius", 0.0));
   PBVR_ASSIGN_OR_RETURN(r.line_radius_pixels, real_option(args, "line-radius-px", 1.0));
   return r;

@@ -1,0 +1,343 @@
+// The stability suite (issue 8): where particle methods fail. Each case has a defined outcome,
+// asserted for the reference integrator, node particles and cell particles alike: an image
+// within a stated distance of the reference (PSNR over linear RGB, 96x96, R = 16; the bounds are
+// the measured values on lavapipe less about 2 dB), or an error that says what is wrong. None may
+// crash, hang or give a non-finite pixel.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <algorithm>
+#include <functional>
+#include <iostream>
+#include <limits>
+#include <tuple>
+
+#include <glm/geometric.hpp>
+
+#include "core/generate.h"
+#include "core/geometry.h"
+#include "core/node_particles.h"
+#include "core/reference.h"
+#include "tests/vk/vk_test_util.h"
+#include "vk/cell_renderer.h"
+#include "vk/node_renderer.h"
+
+namespace pbvr {
+namespace {
+
+using core::Code;
+using test::VulkanTest;
+
+constexpr int kPixels = 96;
+constexpr int kRepetitions = 16;
+
+// A mesh with node field "T", a TF over [0, 1], a camera and dt.
+struct Case {
+  core::Mesh mesh;
+  core::TransferFunction tf = *core::builtin_preset("viridis");
+  core::Camera camera;
+  double dt = 0.0;
+  double radius_pixels = 1.0;  // cell particles
+  double radius_cap_pixels = 0.0;  // 0: the image diagonal
+
+  // Sets T from f(x) at every node, the default camera and dt = the mean edge.
+  void finish(const std::function<double(glm::dvec3)>& f) {
+    std::vector<double> t(static_cast<std::size_t>(mesh.node_count()));
+    const core::MeshView v = mesh.view();
+    for (std::int64_t i = 0; i < mesh.node_count(); ++i) t[i] = f(v.point(i));
+    mesh.fields.push_back({"T", core::Association::node, core::DataArray::from(t)});
+    if (mesh.cell_count() > 0) {
+      camera = core::default_camera(core::bounds(mesh.view()), kPixels, kPixels);
+      dt = core::mean_edge_length(mesh.view());
+    } else {
+      camera.width = camera.height = kPixels;
+      dt = 0.1;
+    }
+  }
+};
+
+double blob(glm::dvec3 p) {
+  const glm::dvec3 d = p - glm::dvec3(0.5, 0.45, 0.5);
+  return std::exp(-glm::dot(d, d) / 0.08);
+}
+
+Case box_case(int n, core::BoxCells cells = core::BoxCells::tetrahedra) {
+  Case c;
+  c.mesh = core::box_mesh({n, n, n}, glm::dvec3(0.0), glm::dvec3(1.0), cells);
+  c.finish(blob);
+  return c;
+}
+
+// What one method gave: the image or the error, and the particle counts.
+struct Outcome {
+  core::Result<core::Image> image = core::error(Code::internal, "not run");
+  vk::RenderStats stats;
+};
+
+bool finite(const core::Image& image) {
+  for (const float v : image.rgba) {
+    if (!std::isfinite(v)) return false;
+  }
+  return true;
+}
+
+class Stability : public VulkanTest {
+ protected:
+  static core::Result<core::ScalarField> scalar(const Case& c) {
+    return core::select_scalar(c.mesh.view(), {"T", core::FieldSelector::kMagnitude});
+  }
+  static vk::RenderOptions options(const Case& c) {
+    vk::RenderOptions o;
+    o.repetitions = kRepetitions;
+    o.dt = c.dt;
+    o.radius_cap_pixels = c.radius_cap_pixels;
+    return o;
+  }
+  static Outcome reference(const Case& c) {
+    Outcome out;
+    auto s = scalar(c);
+    if (!s.ok()) return {s.status(), {}};
+    auto scene = core::ReferenceScene::build(c.mesh.view(), *s);
+    if (!scene.ok()) return {scene.status(), {}};
+    core::ReferenceOptions o;
+    o.dt = c.dt;
+    out.image = scene->render(c.tf, c.camera, o);
+    return out;
+  }
+  static Outcome node(const Case& c) {
+    Outcome out;
+    auto s = scalar(c);
+    if (!s.ok()) return {s.status(), {}};
+    auto particles = core::build_node_particles(c.mesh.view(), *s, core::NodeVolume::dual, false);
+    if (!particles.ok()) return {particles.status(), {}};
+    auto r = vk::NodeRenderer::create(device(), *particles);
+    if (!r.ok()) return {r.status(), {}};
+    if (auto st = (*r)->set_transfer_function(core::tabulate(c.tf)); !st.ok()) return {st, {}};
+    out.image = (*r)->render(c.camera, options(c), &out.stats);
+    return out;
+  }
+  static Outcome cell(const Case& c) {
+    Outcome out;
+    auto s = scalar(c);
+    if (!s.ok()) return {s.status(), {}};
+    auto particles = core::build_cell_particles(c.mesh.view(), *s);
+    if (!particles.ok()) return {particles.status(), {}};
+    auto r = vk::CellRenderer::create(device(), *particles);
+    if (!r.ok()) return {r.status(), {}};
+    if (auto st = (*r)->set_transfer_function(core::tabulate(c.tf)); !st.ok()) return {st, {}};
+    vk::CellSettings settings;
+    settings.radius_pixels = c.radius_pixels;
+    vk::CellRenderStats stats;
+    out.image = (*r)->render(c.camera, options(c), settings, &stats);
+    out.stats = stats;
+    return out;
+  }
+
+  // Both particle methods render within `node_db` / `cell_db` of the reference.
+  static void expect_close(const Case& c, double node_db, double cell_db) {
+    const Outcome ref = reference(c);
+    ASSERT_TRUE(ref.image.ok()) << ref.image.status().message;
+    ASSERT_TRUE(finite(*ref.image));
+    const std::pair<const char*, Outcome> methods[] = {{"node", node(c)}, {"cell", cell(c)}};
+    for (const auto& [name, out] : methods) {
+      ASSERT_TRUE(out.image.ok()) << name << ": " << out.image.status().message;
+      ASSERT_TRUE(finite(*out.image)) << name;
+      const double psnr = core::compare_rgb(*out.image, *ref.image)->psnr;
+      std::cout << "[ stability ] " << ::testing::UnitTest::GetInstance()->current_test_info()->name() << " " << name
+                << ": " << psnr << " dB\n";
+      EXPECT_GE(psnr, std::string(name) == "node" ? node_db : cell_db) << name;
+    }
+  }
+};
+
+// The baseline the other cases are read against.
+TEST_F(Stability, SmoothBlob) { expect_close(box_case(10), 35, 38); }
+
+// alpha -> 1 over most of the volume: particles opaque, the clamp at 1 - 1e-4 in the radius.
+TEST_F(Stability, OpacityNearOne) {
+  Case c = box_case(10);
+  for (auto& p : c.tf.opacity) p.alpha = 0.9999;
+  expect_close(c, 31, 39);
+}
+
+// alpha = 0 everywhere: no particle, the background, no NaN.
+TEST_F(Stability, OpacityZeroEverywhere) {
+  Case c = box_case(6);
+  for (auto& p : c.tf.opacity) p.alpha = 0.0;
+  expect_close(c, 200, 200);
+  EXPECT_EQ(node(c).stats.drawn, 0u);
+  EXPECT_EQ(cell(c).stats.drawn, 0u);
+}
+
+// Cell volumes over six orders of magnitude: spacing graded by 100 along each axis.
+TEST_F(Stability, StronglyGradedMesh) {
+  Case c;
+  c.mesh = core::box_mesh({12, 12, 12}, glm::dvec3(0.0), glm::dvec3(1.0), core::BoxCells::tetrahedra);
+  double* p = c.mesh.points.data_as<double>();
+  auto grade = [](double x) { return (std::pow(100.0, x) - 1.0) / 99.0; };  // spacing 1/99 .. 100/99 (x12)
+  for (std::int64_t i = 0; i < 3 * c.mesh.node_count(); ++i) p[i] = grade(p[i]);
+  c.finish(blob);
+  const std::vector<double> v = core::cell_measures(c.mesh.view());
+  const auto [lo, hi] = std::minmax_element(v.begin(), v.end());
+  ASSERT_GT(*hi / *lo, 1e5);
+  expect_close(c, 26, 37);
+}
+
+// Zero-volume cells (four nodes of one face) and slivers (a node 1e-9 above a face) added to
+// the blob: they add no volume and no particles, and the reference sees through them.
+TEST_F(Stability, SliversAndZeroVolumeCells) {
+  Case c;
+  c.mesh = core::box_mesh({10, 10, 10}, glm::dvec3(0.0), glm::dvec3(1.0), core::BoxCells::tetrahedra);
+  const std::int64_t n = 11;
+  auto id = [n](std::int64_t i, std::int64_t j, std::int64_t k) { return i + n * (j + n * k); };
+  double* p = c.mesh.points.data_as<double>();
+  for (std::int64_t i = 1; i + 1 < n; i += 2) {
+    for (std::int64_t j = 1; j + 1 < n; j += 2) {
+      const std::int64_t flat[] = {id(i, j, 5), id(i + 1, j, 5), id(i, j + 1, 5), id(i + 1, j + 1, 5)};
+      c.mesh.add_cell(core::CellType::tetra, flat);
+    }
+  }
+  std::vector<double> points(p, p + 3 * c.mesh.node_count());
+  for (std::int64_t i = 1; i + 1 < n; i += 3) {
+    const std::int64_t a = id(i, i, 3), b = id(i + 1, i, 3), d = id(i, i + 1, 3);
+    points.insert(points.end(), {(static_cast<double>(i) + 0.3) / 10.0, (static_cast<double>(i) + 0.3) / 10.0, 0.3 + 1e-9});
+    const std::int64_t apex = static_cast<std::int64_t>(points.size() / 3) - 1;
+    const std::int64_t sliver[] = {a, b, d, apex};
+    c.mesh.add_cell(core::CellType::tetra, sliver);
+  }
+  c.mesh.points = core::DataArray::from(points, 3);
+  c.finish(blob);
+  expect_close(c, 35, 38);
+}
+
+// Every other cell in mirrored node order: |V| is used, so the image is that of the mesh as
+// written correctly; the reference's is the same to round-off.
+TEST_F(Stability, InvertedCells) {
+  Case c = box_case(10), upright = box_case(10);
+  for (std::size_t e = 0; e < c.mesh.cell_types.size(); e += 2) {
+    std::swap(c.mesh.connectivity[c.mesh.offsets[e]], c.mesh.connectivity[c.mesh.offsets[e] + 1]);
+  }
+  ASSERT_LT(core::cell_measures(c.mesh.view())[0], 0.0);
+  EXPECT_LT(core::compare_rgb(*reference(c).image, *reference(upright).image)->max_abs, 1e-5);
+  expect_close(c, 35, 38);
+}
+
+// NaN and Inf scalars at a tenth of the nodes: node mode skips those nodes, cell mode the cells
+// touching them, the reference makes those cells transparent; no NaN reaches a pixel.
+TEST_F(Stability, NonFiniteScalars) {
+  Case c = box_case(10);
+  double* v = c.mesh.fields[0].data.data_as<double>();
+  for (std::int64_t i = 0; i < c.mesh.node_count(); i += 10) {
+    v[i] = i % 20 == 0 ? std::numeric_limits<double>::quiet_NaN() : std::numeric_limits<double>::infinity();
+  }
+  expect_close(c, 31, 38);
+}
+
+// The eye at the blob's centre, looking along +z with a 60 degree view.
+TEST_F(Stability, CameraInsideTheVolume) {
+  Case c = box_case(10);
+  c.camera.eye = {0.5, 0.45, 0.5};
+  c.camera.target = {0.5, 0.45, 1.0};
+  c.camera.up = {0.0, 1.0, 0.0};
+  c.camera.fovy_degrees = 60.0;
+  expect_close(c, 26, 21);
+}
+
+// Zoomed in 1000 times: a pixel is 1e-3 of a cell, particles are far above the radius cap.
+TEST_F(Stability, ExtremeZoomIn) {
+  Case c = box_case(10);
+  c.camera.fovy_degrees /= 1000.0;
+  expect_close(c, 21, 21);
+}
+
+// Zoomed out: the blob covers a few pixels.
+TEST_F(Stability, ExtremeZoomOut) {
+  Case c = box_case(10);
+  c.camera.eye = c.camera.target + (c.camera.eye - c.camera.target) * 30.0;
+  expect_close(c, 65, 50);
+}
+
+// One tetrahedron and one hexahedron.
+TEST_F(Stability, OneCell) {
+  // Node particles are one per node: a lone cell is their worst case (4 or 8 particles carry
+  // the whole field; method.md §3's first-order share approximation), so their bound is low.
+  for (const auto& [kind, node_db, cell_db] : {std::tuple{core::BoxCells::hexahedra, 4.0, 21.0},
+                                               std::tuple{core::BoxCells::tetrahedra, 11.0, 27.0}}) {
+    Case c;
+    c.mesh = core::box_mesh({1, 1, 1}, glm::dvec3(0.0), glm::dvec3(1.0), kind);
+    if (kind == core::BoxCells::tetrahedra) {
+      c.mesh.cell_types.resize(1);
+      c.mesh.offsets.resize(2);
+      c.mesh.connectivity.resize(4);
+    }
+    c.finish([](glm::dvec3 p) { return p.x; });
+    expect_close(c, node_db, cell_db);
+  }
+}
+
+// No cells, no nodes (an MPI rank's empty piece, say): the background, from every method.
+TEST_F(Stability, EmptyMesh) {
+  Case c;
+  c.mesh.points = core::DataArray::make(core::ScalarType::float64, 3, 0);
+  c.finish(blob);
+  for (const auto& [name, out] : {std::pair{"reference", reference(c)}, std::pair{"node", node(c)}, std::pair{"cell", cell(c)}}) {
+    ASSERT_TRUE(out.image.ok()) << name << ": " << out.image.status().message;
+    EXPECT_EQ(out.stats.drawn, 0u) << name;
+    for (const float v : out.image->rgba) ASSERT_EQ(v, 0.0f) << name;
+  }
+}
+
+// Surface or line cells only: node particles are slabs or rods (method.md §5; their coverage
+// is asserted analytically in NodeRenderer.SurfaceAndLineCells), the reference integral has no
+// volume to integrate (transparent, documented), cell particles need solids and say so.
+void expect_lower_dimensional(const Outcome& ref, const Outcome& node, const Outcome& cell) {
+  ASSERT_TRUE(ref.image.ok() && node.image.ok()) << ref.image.status().message << node.image.status().message;
+  for (const float v : ref.image->rgba) ASSERT_EQ(v, 0.0f);
+  EXPECT_GT(node.stats.drawn, 0u);
+  EXPECT_TRUE(finite(*node.image));
+  ASSERT_FALSE(cell.image.ok());
+  EXPECT_NE(cell.image.status().message.find("only surface or line cells"), std::string::npos) << cell.image.status().message;
+}
+
+// Quads in the plane z = 0.5 facing the camera (node particles: the slab of method.md §5).
+TEST_F(Stability, SurfaceCellsOnly) {
+  Case c;
+  const int n = 16;
+  std::vector<double> points;
+  for (int j = 0; j <= n; ++j) {
+    for (int i = 0; i <= n; ++i) points.insert(points.end(), {i / double(n), j / double(n), 0.5});
+  }
+  c.mesh.points = core::DataArray::from(points, 3);
+  for (int j = 0; j < n; ++j) {
+    for (int i = 0; i < n; ++i) {
+      const std::int64_t a = i + (n + 1) * j;
+      const std::int64_t quad[] = {a, a + 1, a + n + 2, a + n + 1};
+      c.mesh.add_cell(core::CellType::quad, quad);
+    }
+  }
+  c.finish(blob);
+  expect_lower_dimensional(reference(c), node(c), cell(c));
+}
+
+// Lines only: a grid of segments along x.
+TEST_F(Stability, LineCellsOnly) {
+  Case c;
+  const int n = 8;
+  std::vector<double> points;
+  for (int j = 0; j <= n; ++j) {
+    for (int i = 0; i <= n; ++i) points.insert(points.end(), {i / double(n), j / double(n), 0.5});
+  }
+  c.mesh.points = core::DataArray::from(points, 3);
+  for (int j = 0; j <= n; ++j) {
+    for (int i = 0; i < n; ++i) {
+      const std::int64_t a = i + (n + 1) * j;
+      const std::int64_t line[] = {a, a + 1};
+      c.mesh.add_cell(core::CellType::line, line);
+    }
+  }
+  c.finish(blob);
+  expect_lower_dimensional(reference(c), node(c), cell(c));
+}
+
+}  // namespace
+}  // namespace pbvr

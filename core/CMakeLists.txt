@@ -10,6 +10,7 @@ add_library(pbvr_core STATIC
   structured.cpp
   color.cpp
   transfer_function.cpp
+  convergence.cpp
   image.cpp
   camera.cpp
   cell_map.cpp

@@ -20,6 +20,12 @@ if(NOT PBVR_CORE_ONLY)
   target_link_libraries(pbvr_bench_modes PRIVATE pbvr_bench_util pbvr_vk)
   target_compile_definitions(pbvr_bench_modes PRIVATE PBVR_DATA_DIR="${PBVR_DATA_DIR}")
 
+  # Issue 8: speed against accuracy, every mode x R x L, and --auto.
+  add_executable(pbvr_bench_sweep sweep_bench.cpp)
+  pbvr_target(pbvr_bench_sweep)
+  target_link_libraries(pbvr_bench_sweep PRIVATE pbvr_bench_util pbvr_vk)
+  target_compile_definitions(pbvr_bench_sweep PRIVATE PBVR_DATA_DIR="${PBVR_DATA_DIR}")
+
   # Issue 4: point rasterisation against the compute splat. Its shaders include the shared bodies
   # but stay out of the production shader library.
   pbvr_add_shaders(pbvr_bench_raster_shaders

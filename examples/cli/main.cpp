@@ -25,7 +25,7 @@ commands:
             -o OUT.exr|OUT.png [--force]
                                      render the exact emission-absorption integral (CPU ray caster)
   render FILE [the reference options] [--mode node|cell] [--repetitions R] [--subpixel L]
-            [--seed S] [--device SEL] [--report FILE.json]
+            [--seed S] [--auto RMSE|PSNRdB] [--device SEL] [--report FILE.json]
             node mode: [--density claim|dual] [--shading] [--radius-cap PX] [--line-radius W]
             [--line-radius-px P] [--merge-nodes auto|on|off]
             cell mode: [--sampler uniform|metropolis|rejection] [--radius W | --radius-pixels P]

@@ -4,11 +4,14 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cmath>
+#include <optional>
 #include <cstdio>
 #include <iostream>
 
 #include <nlohmann/json.hpp>
 
+#include "core/convergence.h"
 #include "core/geometry.h"
 #include "core/io/parse.h"
 #include "core/io/writers.h"
@@ -58,11 +61,28 @@ struct ModeRenderer {
 
 }  // namespace
 
+// --auto ERROR: an RMSE over linear RGB ("0.005") or a PSNR ("46dB").
+constexpr double kNodeAutoRmse = 0.01;        // 40 dB: node particles' floor is ~43 dB on the bench scenes
+constexpr int kAutoMaxRepetitions = 1024;     // without --repetitions
+
+core::Result<std::optional<double>> auto_error(const Args& args) {
+  const auto text = args.get("auto");
+  if (!text) return std::optional<double>{};
+  std::string number = *text;
+  const bool decibels = number.size() > 2 && number.substr(number.size() - 2) == "dB";
+  if (decibels) number.resize(number.size() - 2);
+  double value = 0.0;
+  if (!core::io::parse_number(number, value) || !(value > 0.0) || !std::isfinite(value)) {
+    return core::error(core::Code::invalid_argument, core::cat("--auto: '", *text, "' is neither an RMSE (0.005) nor a PSNR (46dB)"));
+  }
+  return std::optional<double>(decibels ? std::pow(10.0, -value / 20.0) : value);
+}
+
 int run_render(std::span<char* const> argv) {
   std::vector<OptionSpec> specs = scene_option_specs();
   for (const char* flag : {"shading"}) specs.push_back({flag, false});
   for (const char* value : {"repetitions", "subpixel", "density", "seed", "report", "radius-cap", "line-radius", "line-radius-px",
-                            "merge-nodes", "device"}) {
+                            "merge-nodes", "device", "auto"}) {
     specs.push_back({value, true});
   }
   for (const OptionSpec& spec : mode_option_specs()) specs.push_back(spec);
@@ -72,7 +92,12 @@ int run_render(std::span<char* const> argv) {
   if (!options.ok()) return report_failure(options.status().message);
   auto choice = mode_options(*args, {"density", "shading", "radius-cap", "line-radius", "line-radius-px", "merge-nodes"});
   if (!choice.ok()) return report_failure(choice.status().message);
-  const std::string mode = choice->cell ? "cell" : "node";
+  auto auto_target = auto_error(*args);
+  if (!auto_target.ok()) return report_failure(auto_target.status().message);
+  // --auto without --mode: node particles when their bias floor (~43 dB, README) is below the
+  // target, else the unbiased cell particles.
+  const std::string mode = *auto_target && !args->has("mode") ? (**auto_target >= kNodeAutoRmse ? "node" : "cell")
+                                                              : (choice->cell ? "cell" : "node");
   const vk::CellSettings* cell_settings = &choice->cells;
   const std::string density_name = args->get("density").value_or("dual");
   if (density_name != "claim" && density_name != "dual") return report_failure(core::cat("--density: '", density_name, "' is neither claim nor dual"));
@@ -179,7 +204,36 @@ int run_render(std::span<char* const> argv) {
     const core::TransferTable table = core::tabulate(scene->tfs[k]);
     if (auto s = mode_renderer.set_table(table); !s.ok()) return report_failure(s.message);
     nlohmann::json row = {{"transfer_function", scene->tfs[k].name}, {"upload_s", since(tf_started)}};
-    auto image = mode_renderer.render(row);
+    core::Result<core::Image> image = core::error(core::Code::internal, "not rendered");
+    int repetitions = render.repetitions;
+    if (*auto_target) {
+      // Batches until the spread of their means says the noise is below the target.
+      core::ErrorTarget target;
+      target.rmse = **auto_target;
+      target.max_repetitions = args->has("repetitions") ? render.repetitions : kAutoMaxRepetitions;
+      const auto started = Clock::now();
+      vk::RenderOptions batch = render;
+      auto outcome = core::render_to_error(
+          [&](int first, int count) {
+            render.first_repetition = first;
+            render.repetitions = count;
+            return mode_renderer.render(row);
+          },
+          target);
+      render = batch;
+      if (!outcome.ok()) return report_failure(outcome.status().message);
+      repetitions = outcome->repetitions;
+      row["auto"] = {{"target_rmse", target.rmse}, {"mode", mode}, {"repetitions", outcome->repetitions},
+                     {"estimated_rmse", outcome->estimated_rmse}, {"reached", outcome->reached}, {"seconds", since(started)}};
+      row["repetitions"] = outcome->repetitions;
+      if (!outcome->reached) {
+        std::cerr << "pbvr: --auto " << target.rmse << ": estimated RMSE " << outcome->estimated_rmse << " after "
+                  << outcome->repetitions << " repetitions (raise --repetitions)\n";
+      }
+      image = std::move(outcome->image);
+    } else {
+      image = mode_renderer.render(row);
+    }
     if (terminal) std::printf("\r");
     if (!image.ok()) return report_failure(image.status().message);
     const auto out = numbered_output(options->output, k, scene->tfs.size());
@@ -188,7 +242,7 @@ int run_render(std::span<char* const> argv) {
     row["output"] = out.string();
     row["write_s"] = since(write_started);
     std::cout << "wrote " << out.string() << " (" << image->width << "x" << image->height << ", " << mode << " mode, R="
-              << render.repetitions << ", " << row["particles_drawn"] << " particles, projection " << row["projection_s"] << " s)\n";
+              << repetitions << ", " << row["particles_drawn"] << " particles, projection " << row["projection_s"] << " s)\n";
     if (row["particles_capped"] > 0) {
       std::cerr << "pbvr: " << row["particles_capped"] << " caps bit: particle radius above " << render.radius_cap_pixels
                 << " px (--radius-cap)" << (mode == "cell" ? " or a cell above its particle cap" : "") << "\n";

@@ -7,6 +7,7 @@
 
 #include <glm/geometric.hpp>
 
+#include "core/convergence.h"
 #include "core/generate.h"
 #include "core/geometry.h"
 #include "core/reference.h"
@@ -201,6 +202,41 @@ TEST_F(NodeRenderer, LargeParticlesAgreeWithTheCpuTwin) {
   vk::RenderStats stats;
   EXPECT_LE(differing_from_cpu_twin(device(), s, o, &stats), 8) << "of 256^2 pixels";
   EXPECT_GT(stats.large, 0u);
+}
+
+// Batches of repetitions (first_repetition) are the image's own repetitions: two batches of 4
+// average to the R = 8 image. And the spread of batches estimates the noise honestly: against a
+// R = 512 image (the same bias, a fraction of the noise) the true error of the R the estimate
+// stopped at is within 30 % of the estimate.
+TEST_F(NodeRenderer, BatchesAverageToTheImageAndEstimateItsNoise) {
+  const Scene s(8, 64);
+  auto r = renderer(s);
+  vk::RenderOptions o = options(s, 8);
+  const core::Image whole = *r->render(s.camera, o);
+  o.repetitions = 4;
+  core::BatchStatistics batches;
+  for (int first : {0, 4}) {
+    o.first_repetition = first;
+    ASSERT_TRUE(batches.add(*r->render(s.camera, o)).ok());
+  }
+  EXPECT_LT(core::compare_rgb(batches.mean(), whole)->max_abs, 1e-6);
+
+  core::ErrorTarget target;
+  target.rmse = 0.01;
+  auto out = core::render_to_error(
+      [&](int first, int count) {
+        vk::RenderOptions b = options(s, count);
+        b.first_repetition = 100000 + first;  // independent of the converged image's repetitions
+        return r->render(s.camera, b);
+      },
+      target);
+  ASSERT_TRUE(out.ok()) << out.status().message;
+  ASSERT_TRUE(out->reached);
+  const core::Image converged = *r->render(s.camera, options(s, 512));
+  // The converged image's own noise is sqrt(R / 512) of the result's; remove it.
+  const double measured = core::compare_rgb(out->image, converged)->rmse;
+  const double noise = measured / std::sqrt(1.0 + out->repetitions / 512.0);
+  EXPECT_NEAR(out->estimated_rmse / noise, 1.0, 0.3) << "R = " << out->repetitions;
 }
 
 TEST_F(NodeRenderer, CountsBackgroundAndZeroOpacity) {

@@ -20,7 +20,7 @@ PACKAGES=(
   libglm-dev libopenvdb-dev libboost-dev libopenexr-dev libtbb-dev zlib1g-dev
   libpugixml-dev nlohmann-json3-dev libgtest-dev
   libopenmpi-dev openmpi-bin gfortran
-  python3-vtk9 python3-numpy
+  python3-vtk9 python3-numpy python3-matplotlib
 )
 # setup --mfem: the wheel's C++ library only (mfem/external/ser: headers, libmfem.so, CMake
 # package). Pinned: examples/mfem is written against this MFEM.

@@ -90,6 +90,7 @@ core::Result<std::uint32_t> Projector::prepare(const core::Camera& camera, const
   if (!has_table_) return error(Code::invalid_argument, "no transfer function set");
   if (!(options.dt > 0.0)) return error(Code::invalid_argument, cat("dt must be positive, got ", options.dt));
   if (options.repetitions < 1) return error(Code::invalid_argument, cat("repetitions must be >= 1, got ", options.repetitions));
+  if (options.first_repetition < 0) return error(Code::invalid_argument, cat("first repetition must be >= 0, got ", options.first_repetition));
   if (options.subpixel_level < 1 || options.subpixel_level > 8) {
     return error(Code::invalid_argument, cat("subpixel level must be in [1, 8], got ", options.subpixel_level));
   }
@@ -149,7 +150,7 @@ core::Result<core::Image> Projector::run(const core::Camera& camera, const Rende
   while (done < options.repetitions) {
     const auto k = std::min<std::uint32_t>(k_limit, static_cast<std::uint32_t>(options.repetitions - done));
     const bool first = done == 0;
-    const gpu::PassConstants pass{static_cast<std::uint32_t>(done), k, 0, 0};
+    const gpu::PassConstants pass{static_cast<std::uint32_t>(options.first_repetition + done), k, 0, 0};
     const gpu::RenderCounters before = *counters;
     phases.push_back([&, first, k](VkCommandBuffer cmd) {
       if (first) {

@@ -21,6 +21,9 @@
 namespace pbvr::vk {
 
 struct RenderOptions : core::ParticleSettings {
+  // Renders repetitions [first_repetition, + repetitions): batches of one image's repetitions
+  // (core/convergence.h) are then independent and average to the image of all of them.
+  int first_repetition = 0;
   // Called after each pass with (repetitions done, R).
   std::function<void(int, int)> progress;
   // Submit clear, splat and accumulate separately and time each on the host (benchmarks; it

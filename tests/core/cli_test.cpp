@@ -111,6 +111,8 @@ TEST(CliErrors, RenderModeOptions) {
   expect_one_line_failure(run_command(base + " --mode cell --shading"), "--shading applies to --mode node only");
   expect_one_line_failure(run_command(base + " --mode cell --radius 0.1 --radius-pixels 2"), "--radius and --radius-pixels exclude each other");
   expect_one_line_failure(run_command(base + " --mode cell --sampler gibbs"), "--sampler: 'gibbs' is not uniform, metropolis or rejection");
+  expect_one_line_failure(run_command(base + " --auto 0"), "--auto: '0' is neither an RMSE (0.005) nor a PSNR (46dB)");
+  expect_one_line_failure(run_command(base + " --auto fastdB"), "--auto: 'fastdB' is neither an RMSE (0.005) nor a PSNR (46dB)");
   EXPECT_FALSE(std::filesystem::exists(dir / "x.png"));
 }
 

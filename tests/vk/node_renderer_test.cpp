@@ -6,12 +6,14 @@
 #include <cmath>
 
 #include <glm/geometric.hpp>
+#include <nlohmann/json.hpp>
 
 #include "core/convergence.h"
 #include "core/generate.h"
 #include "core/geometry.h"
 #include "core/reference.h"
 #include "core/splat_cpu.h"
+#include "tests/core/test_util.h"
 #include "tests/vk/vk_test_util.h"
 #include "vk/node_renderer.h"
 
@@ -237,6 +239,24 @@ TEST_F(NodeRenderer, BatchesAverageToTheImageAndEstimateItsNoise) {
   const double measured = core::compare_rgb(out->image, converged)->rmse;
   const double noise = measured / std::sqrt(1.0 + out->repetitions / 512.0);
   EXPECT_NEAR(out->estimated_rmse / noise, 1.0, 0.3) << "R = " << out->repetitions;
+}
+
+// pbvr render --auto: node particles for a loose target, cell particles for a tight one, each
+// stopping once its noise estimate reaches the target (the report says what it chose).
+TEST_F(NodeRenderer, CliAutoChoosesTheModeAndStopsAtTheTarget) {
+  test::TempDir dir;
+  const std::string base = std::string(PBVR_CLI) + " render " + test::data_file("vtk/tetraMesh.vtk").string() + " --size 64x64 -o " +
+                           (dir / "auto.exr").string() + " --force --report " + (dir / "report.json").string();
+  for (const auto& [target, mode] : {std::pair{"0.02", "node"}, std::pair{"44dB", "cell"}}) {
+    const auto run = test::run_command(base + " --auto " + target);
+    ASSERT_EQ(run.status, 0) << run.err;
+    const auto report = nlohmann::json::parse(test::read_text(dir / "report.json"));
+    const auto& a = report["renders"][0]["auto"];
+    EXPECT_EQ(a["mode"], mode);
+    EXPECT_TRUE(a["reached"].get<bool>());
+    EXPECT_LE(a["estimated_rmse"].get<double>(), a["target_rmse"].get<double>());
+    EXPECT_GE(a["repetitions"].get<int>(), 16);
+  }
 }
 
 TEST_F(NodeRenderer, CountsBackgroundAndZeroOpacity) {

@@ -9,6 +9,11 @@ find_package(Threads REQUIRED)
 if(PBVR_WITH_OPENVDB)
   find_package(OpenVDB MODULE REQUIRED)   # cmake/FindOpenVDB.cmake
 endif()
+# MPI (Debian's OpenMPI, libopenmpi-dev) is optional: without it pbvr renders on one rank.
+option(PBVR_WITH_MPI "Distributed rendering across MPI ranks, when MPI is found" ON)
+if(PBVR_WITH_MPI AND NOT PBVR_CORE_ONLY)
+  find_package(MPI COMPONENTS C)
+endif()
 if(PBVR_BUILD_TESTS)
   find_package(GTest REQUIRED)
 endif()

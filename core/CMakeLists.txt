@@ -17,6 +17,7 @@ add_library(pbvr_core STATIC
   generate.cpp
   reference.cpp
   node_particles.cpp
+  partition.cpp
   splat_cpu.cpp
   cell_particles.cpp
   render_params.cpp

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <numeric>
 
 #include <glm/geometric.hpp>
 
@@ -131,6 +132,20 @@ Status set_cell_scalars(CellParticles& particles, const ScalarField& scalar) {
   return Status::success();
 }
 
+Status set_part_keys(CellParticles& particles, std::span<const std::int64_t> global_cells) {
+  if (global_cells.size() != particles.cells.size()) {
+    return error(Code::invalid_argument, cat("part has ", global_cells.size(), " global ids for ", particles.cells.size(), " cells"));
+  }
+  for (std::size_t e = 0; e < global_cells.size(); ++e) {
+    if (global_cells[e] < 0 || global_cells[e] > std::int64_t{0xFFFFFFFF}) {
+      return error(Code::unsupported, DataLoc{.cell = static_cast<std::int64_t>(e)},
+                   cat("global cell id ", global_cells[e], " does not fit the 32-bit random key"));
+    }
+    particles.keys[e] = static_cast<std::uint32_t>(global_cells[e]);
+  }
+  return Status::success();
+}
+
 Result<CellParticles> build_cell_particles(const MeshView& mesh, const ScalarField& scalar) {
   if (mesh.node_count >= (std::int64_t{1} << 32) || mesh.cell_count >= (std::int64_t{1} << 32)) {
     return error(Code::unsupported, cat("mesh of ", mesh.node_count, " nodes and ", mesh.cell_count, " cells exceeds the device indices"));
@@ -145,6 +160,8 @@ Result<CellParticles> build_cell_particles(const MeshView& mesh, const ScalarFie
   }
   out.cells.resize(mesh.cell_count);
   out.solid.resize(mesh.cell_count);
+  out.keys.resize(mesh.cell_count);
+  std::iota(out.keys.begin(), out.keys.end(), 0u);
   std::array<std::int64_t, kMaxCellNodes> ids{};
   std::array<glm::dvec3, kMaxCellNodes> p{};
   for (std::int64_t e = 0; e < mesh.cell_count; ++e) {
@@ -157,7 +174,8 @@ Result<CellParticles> build_cell_particles(const MeshView& mesh, const ScalarFie
       out.connectivity.push_back(static_cast<std::uint32_t>(ids[k]));
       p[k] = mesh.point(ids[k]);
     }
-    if (dimension(type) != 3) continue;
+    if (mesh.is_ghost(e)) ++out.ghost_cells;  // drawn by the rank that owns it
+    if (dimension(type) != 3 || mesh.is_ghost(e)) continue;
     const std::span<const glm::dvec3> pts(p.data(), n);
     const double volume = std::abs(signed_volume(type, pts));
     const double size = max_edge_length(type, pts);

@@ -22,10 +22,18 @@ struct CellParticles {
   std::vector<std::uint32_t> connectivity;
   bool cell_field = false;             // the scalar is per cell
   std::int64_t unusable_cells = 0;     // zero-volume, non-finite scalar, or not a solid
-  std::vector<std::uint8_t> solid;     // per cell: a non-degenerate 3-D cell
+  std::vector<std::uint8_t> solid;     // per cell: a non-degenerate 3-D cell, not a ghost
+  // Per cell, the key of its random streams: its index, or its global id in a part of a
+  // distributed mesh (set_part_keys), so each rank draws the particles one rank would.
+  std::vector<std::uint32_t> keys;
+  std::int64_t ghost_cells = 0;        // another rank's cells (DUPLICATECELL): no particles here
 };
 
 Result<CellParticles> build_cell_particles(const MeshView& mesh, const ScalarField& scalar);
+
+// Keys the cells of a part of a distributed mesh (core/partition.h) by their global ids, which
+// must fit the 32-bit key.
+Status set_part_keys(CellParticles& particles, std::span<const std::int64_t> global_cells);
 
 // A new time step's scalar on the same mesh: no geometry recomputed.
 Status set_cell_scalars(CellParticles& particles, const ScalarField& scalar);

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <limits>
+#include <numeric>
 
 #include <glm/geometric.hpp>
 #include <glm/matrix.hpp>
@@ -69,9 +70,31 @@ Status set_node_scalars(NodeParticles& particles, const ScalarField& scalar) {
     const double s = scalar.values[i];
     const bool finite = std::isfinite(s);
     r.scalar = finite ? static_cast<float>(s) : 0.0f;
-    r.dimension = finite ? particles.topology_dimension[i] : 0u;
+    r.dimension = finite ? particles.topology_dimension[i] : 0u;  // 0 also for nodes another rank draws
     if (!finite) ++particles.nonfinite_scalar;
     if (r.dimension == 0) ++particles.without_particle;
+  }
+  return Status::success();
+}
+
+Status set_part_ownership(NodeParticles& particles, std::span<const std::int64_t> global_nodes,
+                          std::span<const std::uint8_t> owned) {
+  if (global_nodes.size() != particles.nodes.size() || owned.size() != particles.nodes.size()) {
+    return error(Code::invalid_argument, cat("part has ", global_nodes.size(), " global ids and ", owned.size(),
+                                             " owner flags for ", particles.nodes.size(), " nodes"));
+  }
+  particles.not_owned = 0;
+  for (std::size_t i = 0; i < particles.nodes.size(); ++i) {
+    if (global_nodes[i] < 0 || global_nodes[i] > std::int64_t{0xFFFFFFFF}) {
+      return error(Code::unsupported, DataLoc{.node = static_cast<std::int64_t>(i)},
+                   cat("global node id ", global_nodes[i], " does not fit the 32-bit random key"));
+    }
+    particles.keys[i] = static_cast<std::uint32_t>(global_nodes[i]);
+    if (owned[i]) continue;
+    ++particles.not_owned;
+    if (particles.nodes[i].dimension != 0) ++particles.without_particle;
+    particles.topology_dimension[i] = 0;
+    particles.nodes[i].dimension = 0;
   }
   return Status::success();
 }
@@ -121,6 +144,8 @@ Result<NodeParticles> build_node_particles(const MeshView& mesh, const ScalarFie
   }
   out.nodes.resize(mesh.node_count);
   out.topology_dimension.resize(mesh.node_count);
+  out.keys.resize(mesh.node_count);
+  std::iota(out.keys.begin(), out.keys.end(), 0u);
   std::uint32_t offset = 0;
   for (std::int64_t i = 0; i < mesh.node_count; ++i) {
     const glm::dvec3 x = mesh.point(i);

@@ -32,8 +32,12 @@ struct NodeParticles {
   std::vector<std::uint32_t> connectivity;
   std::vector<glm::vec4> gradients;  // unit scalar gradient per node, when asked for (shading)
   std::vector<std::uint8_t> topology_dimension;  // per node, before its scalar is looked at
-  std::int64_t without_particle = 0;
+  // Per node, the key of its particle's random stream: its index, or in a part of a distributed
+  // mesh its global id (set_part_ownership), so each rank draws the particle one rank would.
+  std::vector<std::uint32_t> keys;
+  std::int64_t without_particle = 0;  // includes the nodes another rank draws (not_owned)
   std::int64_t nonfinite_scalar = 0;
+  std::int64_t not_owned = 0;
 };
 
 // Walker/Vose alias table over `weights` into the entries' probability and alias fields.
@@ -45,5 +49,11 @@ Result<NodeParticles> build_node_particles(const MeshView& mesh, const ScalarFie
 // A new time step's scalar on the same mesh: O(nodes), no pass over the cells (the in-situ path
 // when only fields change). Gradients, if any, are not updated.
 Status set_node_scalars(NodeParticles& particles, const ScalarField& scalar);
+
+// Makes the particles those of one part of a distributed mesh (core/partition.h): nodes the part
+// does not own get no particle (their owner draws them, with the same V_i), and every node's key
+// becomes its global id. Global ids must fit the 32-bit key.
+Status set_part_ownership(NodeParticles& particles, std::span<const std::int64_t> global_nodes,
+                          std::span<const std::uint8_t> owned);
 
 }  // namespace pbvr::core

@@ -65,13 +65,14 @@ struct Kernel {
 
 NodeKernel::NodeKernel(const NodeParticles& mesh, const std::vector<glm::vec4>& table, const gpu::RenderParams& params)
     : k_(std::make_unique<kernel::Kernel>(
-          kernel::Kernel{mesh.nodes, mesh.corners, mesh.cells, {}, mesh.connectivity, table, {}, params})) {}
+          kernel::Kernel{mesh.nodes, mesh.corners, mesh.cells, {}, mesh.connectivity, table, {}, params})),
+      keys_(mesh.keys) {}
 
 NodeKernel::~NodeKernel() = default;
 
 std::optional<Particle> NodeKernel::particle(std::uint32_t node, std::uint32_t repetition) const {
   const gpu::NodeRecord n = k_->node_at(node);
-  const auto p = k_->place_node_particle(n, k_->node_particle_size(n), node, repetition);
+  const auto p = k_->place_node_particle(n, k_->node_particle_size(n), keys_[node], repetition);
   if (p.status != kernel::Kernel::kParticleDrawn) return std::nullopt;
   return Particle{p.center, p.radius};
 }
@@ -104,20 +105,21 @@ bool NodeKernel::splat(const Particle& particle, std::uint32_t payload, std::ato
 
 CellKernel::CellKernel(const CellParticles& mesh, const std::vector<glm::vec4>& table, const gpu::RenderParams& params)
     : moments_(sigma_moments(table, params.table_lo, params.table_hi, params.dt)),
-      k_(std::make_unique<kernel::Kernel>(kernel::Kernel{mesh.nodes, {}, {}, mesh.cells, mesh.connectivity, table, moments_, params})) {}
+      k_(std::make_unique<kernel::Kernel>(kernel::Kernel{mesh.nodes, {}, {}, mesh.cells, mesh.connectivity, table, moments_, params})),
+      keys_(mesh.keys) {}
 
 CellKernel::~CellKernel() = default;
 
 gpu::CellCount CellKernel::count(std::uint32_t cell) const { return k_->count_cell(k_->cells[cell]); }
 
 std::uint32_t CellKernel::particles(const gpu::CellCount& count, std::uint32_t cell, std::uint32_t repetition) const {
-  return k_->cell_particle_count(count, cell, repetition);
+  return k_->cell_particle_count(count, keys_[cell], repetition);
 }
 
 std::pair<glm::vec3, float> CellKernel::particle(const gpu::CellCount& count, std::uint32_t cell, std::uint32_t repetition,
                                                  std::uint32_t index) const {
   const auto& rec = k_->cells[cell];
-  const auto p = k_->cell_particle(k_->load_cell(rec), rec, count, cell, repetition, index);
+  const auto p = k_->cell_particle(k_->load_cell(rec), rec, count, keys_[cell], repetition, index);
   return {p.center, p.scalar};
 }
 

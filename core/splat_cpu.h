@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <memory>
 #include <optional>
+#include <span>
 #include <vector>
 
 #include <glm/vec3.hpp>
@@ -35,7 +36,8 @@ class NodeKernel {
   NodeKernel(const NodeKernel&) = delete;
   NodeKernel& operator=(const NodeKernel&) = delete;
 
-  // The particle of `node` in `repetition`, or nothing, exactly as node_splat.comp computes it.
+  // The particle of `node` in `repetition` (its stream keyed by mesh.keys), or nothing, exactly as
+  // node_splat.comp computes it.
   std::optional<Particle> particle(std::uint32_t node, std::uint32_t repetition) const;
 
   // Splats a particle into one repetition's samples (W L x H L packed depth/payload values)
@@ -44,6 +46,7 @@ class NodeKernel {
 
  private:
   std::unique_ptr<kernel::Kernel> k_;
+  std::span<const std::uint32_t> keys_;
 };
 
 class CellKernel {
@@ -56,7 +59,7 @@ class CellKernel {
   // cell_count.comp for one cell.
   gpu::CellCount count(std::uint32_t cell) const;
   // The number of particles and particle `index` of a cell in a repetition, as cell_splat.comp
-  // draws them (world position and the scalar there).
+  // draws them (world position and the scalar there; streams keyed by mesh.keys).
   std::uint32_t particles(const gpu::CellCount& count, std::uint32_t cell, std::uint32_t repetition) const;
   std::pair<glm::vec3, float> particle(const gpu::CellCount& count, std::uint32_t cell, std::uint32_t repetition,
                                        std::uint32_t index) const;
@@ -67,6 +70,7 @@ class CellKernel {
  private:
   std::vector<glm::vec4> moments_;
   std::unique_ptr<kernel::Kernel> k_;
+  std::span<const std::uint32_t> keys_;
 };
 
 }  // namespace pbvr::core

@@ -2,12 +2,21 @@ include(GNUInstallDirs)
 
 # pbvr_insitu: the adaptor in C++ (options, steering, outputs, the step loop). Internal and static;
 # solvers see it only through libpbvr's C ABI.
-add_library(pbvr_insitu STATIC options.cpp steering.cpp outputs.cpp adaptor.cpp build_info.cpp)
+add_library(pbvr_insitu STATIC options.cpp steering.cpp outputs.cpp adaptor.cpp build_info.cpp distributed.cpp)
 pbvr_target(pbvr_insitu)
 set_target_properties(pbvr_insitu PROPERTIES POSITION_INDEPENDENT_CODE ON CXX_VISIBILITY_PRESET hidden
                                              VISIBILITY_INLINES_HIDDEN ON)
 target_link_libraries(pbvr_insitu PUBLIC pbvr_vk pbvr_core Threads::Threads PRIVATE pbvr_shaders nlohmann_json::nlohmann_json)
 target_compile_definitions(pbvr_insitu PRIVATE PBVR_VERSION="${PROJECT_VERSION}")
+# MPI only inside distributed.cpp (and c_api.cpp for the communicator): no pbvr header includes mpi.h.
+if(MPI_C_FOUND)
+  target_link_libraries(pbvr_insitu PRIVATE MPI::MPI_C)
+  # OMPI_SKIP_MPICXX: the C API only (OpenMPI would pull in its deprecated C++ bindings).
+  set_source_files_properties(distributed.cpp PROPERTIES COMPILE_DEFINITIONS "PBVR_HAVE_MPI;OMPI_SKIP_MPICXX;MPICH_SKIP_MPICXX")
+  set(PBVR_MPI_ENABLED ON)
+else()
+  set(PBVR_MPI_ENABLED OFF)
+endif()
 
 # libpbvr.so: the C ABI (pbvr.h). It exports exactly the functions in pbvr.symbols.txt (a version
 # script made from that list hides everything else, the static core/vk/insitu code included), so
@@ -25,6 +34,9 @@ target_include_directories(pbvr_shared INTERFACE "$<BUILD_INTERFACE:${CMAKE_CURR
                                                  "$<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/pbvr>")
 target_link_libraries(pbvr_shared PRIVATE pbvr_insitu nlohmann_json::nlohmann_json)
 target_link_options(pbvr_shared PRIVATE "LINKER:--version-script=${PBVR_VERSION_SCRIPT}" "LINKER:--no-undefined")
+# No search path in the library, in the build tree either (CMake would add MPI's library folder):
+# a solver's MPI comes from its own environment, and Debian's libmpi is in the default path.
+set_target_properties(pbvr_shared PROPERTIES SKIP_BUILD_RPATH ON)
 add_library(pbvr::pbvr ALIAS pbvr_shared)
 
 # The Fortran module (pbvr.f90) is compiled into each program that uses it: .mod files are

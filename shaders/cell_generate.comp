@@ -25,6 +25,7 @@ layout(std430, binding = 8) readonly buffer Dispatch { uint dispatch[4]; };
 layout(std430, binding = 9) buffer Samples { uint64_t samples[]; };
 layout(std430, binding = 10) buffer Counters { RenderCounters counters; };
 layout(std430, binding = 11) readonly buffer Moments { vec4 moments[]; };
+layout(std430, binding = 12) readonly buffer Keys { uint keys[]; };  // random key per cell
 layout(push_constant) uniform Push { PassConstants pass; };
 
 NodeRecord node_at(uint i) { return nodes[i]; }
@@ -61,6 +62,6 @@ void main() {
   uint cell = lo;
   uint index = local - prefix[cell];
   CellParticleRecord rec = cells[cell];
-  CellParticle p = cell_particle(load_cell(rec), rec, counts[cell], cell, pass.repetition_base, index);
+  CellParticle p = cell_particle(load_cell(rec), rec, counts[cell], keys[cell], pass.repetition_base, index);
   splat(p.center, params.cell_radius, pack_color(tf_lookup(p.scalar).rgb), pass.sample_buffer);
 }

@@ -17,6 +17,7 @@ layout(std430, binding = 4) writeonly buffer Prefix { uint prefix[]; };
 layout(std430, binding = 5) writeonly buffer Blocks { uint blocks[]; };
 layout(std430, binding = 6) buffer Counters { RenderCounters counters; };
 layout(std430, binding = 7) readonly buffer Moments { vec4 moments[]; };
+layout(std430, binding = 8) readonly buffer Keys { uint keys[]; };  // random key per cell
 layout(push_constant) uniform Push { PassConstants pass; };
 
 NodeRecord node_at(uint i) { return nodes[i]; }
@@ -37,7 +38,7 @@ void main() {
     prefix[cell] = total;
     CellCount count = counts[cell];
     if (count.sigma_volume > 0.0) {
-      uint n = cell_particle_count(count, cell, pass.repetition_base);
+      uint n = cell_particle_count(count, keys[cell], pass.repetition_base);
       if (n == params.max_per_cell) atomicAdd(counters.capped, 1u);
       total += n;
     }

@@ -21,6 +21,8 @@ layout(std430, binding = 5) readonly buffer Connectivity { uint connectivity[]; 
 layout(std430, binding = 6) buffer Samples { uint64_t samples[]; };
 layout(std430, binding = 7) buffer Counters { RenderCounters counters; };
 layout(std430, binding = 8) readonly buffer Gradients { vec4 gradients[]; };
+// The key of each node's random stream (its index, or its global id on a rank of a distributed run).
+layout(std430, binding = 9) readonly buffer Keys { uint keys[]; };
 layout(push_constant) uniform Push { PassConstants pass; };
 
 NodeRecord node_at(uint i) { return nodes[i]; }
@@ -47,7 +49,7 @@ void main() {
   if (params.shading != 0u) color = shade(color, gradients[node].xyz, vec3(params.forward[0], params.forward[1], params.forward[2]));
   uint payload = pack_color(color);
   for (uint k = 0u; k < pass.reps_in_pass; ++k) {
-    NodeParticle p = place_node_particle(n, size, node, pass.repetition_base + k);
+    NodeParticle p = place_node_particle(n, size, keys[node], pass.repetition_base + k);
     if (p.status == kParticleDrawn) splat(p.center, p.radius, payload, k);
   }
 }

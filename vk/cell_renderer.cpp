@@ -25,12 +25,13 @@ core::Result<std::unique_ptr<CellRenderer>> CellRenderer::create(Device& device,
   std::unique_ptr<CellRenderer> r(new CellRenderer());
   PBVR_ASSIGN_OR_RETURN(r->projector_, Projector::create(device));
   PBVR_ASSIGN_OR_RETURN(r->count_, create_compute_pipeline(device, shaders::cell_count, 7, sizeof(gpu::PassConstants)));
-  PBVR_ASSIGN_OR_RETURN(r->rep_count_, create_compute_pipeline(device, shaders::cell_rep_count, 8, sizeof(gpu::PassConstants)));
+  PBVR_ASSIGN_OR_RETURN(r->rep_count_, create_compute_pipeline(device, shaders::cell_rep_count, 9, sizeof(gpu::PassConstants)));
   PBVR_ASSIGN_OR_RETURN(r->scan_blocks_, create_compute_pipeline(device, shaders::cell_scan_blocks, 2, sizeof(gpu::PassConstants)));
-  PBVR_ASSIGN_OR_RETURN(r->generate_, create_compute_pipeline(device, shaders::cell_generate, 12, sizeof(gpu::PassConstants)));
+  PBVR_ASSIGN_OR_RETURN(r->generate_, create_compute_pipeline(device, shaders::cell_generate, 13, sizeof(gpu::PassConstants)));
   PBVR_ASSIGN_OR_RETURN(r->nodes_, device_buffer(device, particles.nodes));
   PBVR_ASSIGN_OR_RETURN(r->cells_, device_buffer(device, particles.cells));
   PBVR_ASSIGN_OR_RETURN(r->connectivity_, device_buffer(device, particles.connectivity));
+  PBVR_ASSIGN_OR_RETURN(r->keys_, device_buffer(device, particles.keys));
   PBVR_ASSIGN_OR_RETURN(r->counts_, create_buffer(device, particles.cells.size() * sizeof(gpu::CellCount),
                                                   VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, MemoryUse::device));
   r->cell_count_ = particles.cells.size();
@@ -108,11 +109,11 @@ core::Result<core::Image> CellRenderer::render(const core::Camera& camera, const
   }
   params.cell_radius = static_cast<float>(radius);
   const Buffer* count_buffers[] = {&projector_->params(), &projector_->table_buffer(), &nodes_, &counts_, &prefix_, &blocks_,
-                                   &projector_->counters(), &moments_};
+                                   &projector_->counters(), &moments_, &keys_};
   const Buffer* scan_buffers[] = {&blocks_, &dispatch_};
   const Buffer* generate_buffers[] = {&projector_->params(), &projector_->table_buffer(), &nodes_, &cells_, &connectivity_,
                                       &counts_, &prefix_, &blocks_, &dispatch_, &projector_->samples(), &projector_->counters(),
-                                      &moments_};
+                                      &moments_, &keys_};
   const auto cell_total = static_cast<std::uint32_t>(cell_count_);
   const auto runs = static_cast<std::uint32_t>((cell_count_ + PBVR_CELL_RUN - 1) / PBVR_CELL_RUN);
   Device& device = projector_->device();

@@ -56,7 +56,7 @@ class CellRenderer {
 
   std::unique_ptr<Projector> projector_;
   ComputePipeline count_, rep_count_, scan_blocks_, generate_;
-  Buffer nodes_, cells_, connectivity_, counts_, prefix_, blocks_, dispatch_, moments_;
+  Buffer nodes_, cells_, connectivity_, counts_, prefix_, blocks_, dispatch_, moments_, keys_;
   std::uint64_t cell_count_ = 0;
   bool cell_field_ = false;
   bool counts_valid_ = false;

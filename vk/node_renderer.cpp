@@ -11,11 +11,12 @@ using core::error;
 core::Result<std::unique_ptr<NodeRenderer>> NodeRenderer::create(Device& device, const core::NodeParticles& particles) {
   std::unique_ptr<NodeRenderer> r(new NodeRenderer());
   PBVR_ASSIGN_OR_RETURN(r->projector_, Projector::create(device));
-  PBVR_ASSIGN_OR_RETURN(r->splat_, create_compute_pipeline(device, shaders::node_splat, 9, sizeof(gpu::PassConstants)));
+  PBVR_ASSIGN_OR_RETURN(r->splat_, create_compute_pipeline(device, shaders::node_splat, 10, sizeof(gpu::PassConstants)));
   PBVR_ASSIGN_OR_RETURN(r->nodes_, device_buffer(device, particles.nodes));
   PBVR_ASSIGN_OR_RETURN(r->corners_, device_buffer(device, particles.corners));
   PBVR_ASSIGN_OR_RETURN(r->cells_, device_buffer(device, particles.cells));
   PBVR_ASSIGN_OR_RETURN(r->connectivity_, device_buffer(device, particles.connectivity));
+  PBVR_ASSIGN_OR_RETURN(r->keys_, device_buffer(device, particles.keys));
   r->has_gradients_ = !particles.gradients.empty();
   PBVR_ASSIGN_OR_RETURN(r->gradients_, r->has_gradients_ ? device_buffer(device, particles.gradients)
                                                          : create_buffer(device, 16, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, MemoryUse::device));
@@ -35,7 +36,7 @@ core::Result<core::Image> NodeRenderer::render(const core::Camera& camera, const
   PBVR_ASSIGN_OR_RETURN(const std::uint32_t k, projector_->prepare(camera, options));
   const gpu::RenderParams params = core::render_params(camera, projector_->table(), options, node_count_, k);
   const Buffer* buffers[] = {&projector_->params(), &projector_->table_buffer(), &nodes_, &corners_, &cells_, &connectivity_,
-                             &projector_->samples(), &projector_->counters(), &gradients_};
+                             &projector_->samples(), &projector_->counters(), &gradients_, &keys_};
   return projector_->run(camera, options, params, [&](VkCommandBuffer cmd, const gpu::PassConstants& pass) {
     dispatch_items(projector_->device(), cmd, splat_, buffers, pass, node_count_);
   }, stats);

@@ -68,6 +68,9 @@ core::Result<std::uint32_t> Projector::prepare(const core::Camera& camera, const
   if (!has_table_) return error(Code::invalid_argument, "no transfer function set");
   if (!(options.dt > 0.0)) return error(Code::invalid_argument, cat("dt must be positive, got ", options.dt));
   if (options.repetitions < 1) return error(Code::invalid_argument, cat("repetitions must be >= 1, got ", options.repetitions));
+  if (options.composite && options.time_budget_s > 0.0) {
+    return error(Code::unsupported, "a time budget is not available in a distributed render (the ranks would have to agree when to stop)");
+  }
   if (options.subpixel_level < 1 || options.subpixel_level > 8) {
     return error(Code::invalid_argument, cat("subpixel level must be in [1, 8], got ", options.subpixel_level));
   }
@@ -94,6 +97,14 @@ core::Result<std::uint32_t> Projector::prepare(const core::Camera& camera, const
   return reps_per_pass_;
 }
 
+core::Status Projector::composite_pass(const CompositeHook& hook, core::Status local, const gpu::RenderParams& p, std::uint32_t k) {
+  host_samples_.resize(std::size_t{p.sample_count} * k);
+  const std::span<std::uint64_t> samples(host_samples_);
+  if (local.ok()) local = download(device_, samples_, std::as_writable_bytes(samples));
+  PBVR_TRY(hook(local, SamplePass{samples, p.width, p.height, p.subpixel, k}));
+  return upload(device_, samples_, std::as_bytes(samples));
+}
+
 core::Result<core::Image> Projector::run(const core::Camera& camera, const RenderOptions& options, gpu::RenderParams p,
                                          const SplatRecorder& splat, RenderStats* stats) {
   const auto started = std::chrono::steady_clock::now();
@@ -106,7 +117,7 @@ core::Result<core::Image> Projector::run(const core::Camera& camera, const Rende
   const auto [pgx, pgy] = grid_for(groups_for(pixels, PBVR_WORKGROUP_SIZE), device_.caps.max_workgroup_count[0]);
   const Buffer* accumulate_buffers[] = {&params_, &table_, &samples_, &sums_};
   int done = 0, passes = 0;
-  double clear_s = 0.0, splat_s = 0.0, accumulate_s = 0.0;
+  double clear_s = 0.0, splat_s = 0.0, accumulate_s = 0.0, composite_s = 0.0;
   // One submission per pass keeps each command buffer short and lets progress be reported;
   // with profile_phases each phase is its own submission, timed.
   std::vector<std::function<void(VkCommandBuffer)>> phases;
@@ -137,7 +148,14 @@ core::Result<core::Image> Projector::run(const core::Camera& camera, const Rende
       splat(cmd, pass);
       compute_barrier(cmd);
     });
-    if (options.profile_phases) PBVR_TRY(submit(&splat_s));
+    if (options.composite) {
+      core::Status splatted = submit(options.profile_phases ? &splat_s : nullptr);
+      const auto t = std::chrono::steady_clock::now();
+      PBVR_TRY(composite_pass(options.composite, std::move(splatted), p, k));
+      composite_s += seconds_since(t);
+    } else if (options.profile_phases) {
+      PBVR_TRY(submit(&splat_s));
+    }
     phases.push_back([&, pass](VkCommandBuffer cmd) {
       accumulate_.dispatch(device_, cmd, accumulate_buffers, &pass, sizeof pass, pgx, pgy);
       compute_barrier(cmd);
@@ -181,6 +199,7 @@ core::Result<core::Image> Projector::run(const core::Camera& camera, const Rende
     stats->clear_s = clear_s;
     stats->splat_s = splat_s;
     stats->accumulate_s = accumulate_s;
+    stats->composite_s = composite_s;
     stats->device_projection_s = timestamps_->seconds(0, 1);
   }
   return image;

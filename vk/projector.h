@@ -8,6 +8,8 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <span>
+#include <vector>
 
 #include "core/camera.h"
 #include "core/image.h"
@@ -20,6 +22,21 @@
 
 namespace pbvr::vk {
 
+// What each sample is cleared to before a pass (no particle): kEmptySample of samples.glsl.
+inline constexpr std::uint64_t kEmptySample = ~std::uint64_t{0};
+
+// One pass's sample buffers on the host, for a composite across ranks: `count` repetitions of
+// (width L) x (height L) packed (depth, payload) values, row by row from the top.
+struct SamplePass {
+  std::span<std::uint64_t> samples;
+  std::uint32_t width = 0, height = 0, subpixel = 0, count = 0;  // pixels, L, repetitions
+};
+
+// Replaces a pass's samples with their composite over all ranks (the element-wise minimum: the
+// depth test across ranks, per repetition; method.md §2). Collective: every rank calls it once
+// per pass with its own status, failed or not, so a failure on one rank ends the render on all.
+using CompositeHook = std::function<core::Status(const core::Status& local, const SamplePass& pass)>;
+
 struct RenderOptions : core::ParticleSettings {
   // Called after each pass with (repetitions done, R).
   std::function<void(int, int)> progress;
@@ -29,6 +46,9 @@ struct RenderOptions : core::ParticleSettings {
   // Stop adding passes once this many seconds of projection are spent (0: no limit); the image
   // is then the average of the repetitions done (RenderStats::repetitions).
   double time_budget_s = 0.0;
+  // Distributed rendering (issue 7): set, it runs between each pass's splat and its accumulate.
+  // The time budget is refused with it (ranks would have to agree on when to stop).
+  CompositeHook composite;
 };
 
 struct RenderStats {
@@ -38,6 +58,7 @@ struct RenderStats {
   int repetitions = 0;  // done: R, or fewer when the time budget ran out
   double upload_s = 0.0, projection_s = 0.0, readback_s = 0.0;
   double clear_s = 0.0, splat_s = 0.0, accumulate_s = 0.0;  // with profile_phases
+  double composite_s = 0.0;  // with a composite hook: sample download, the hook, upload
   double device_projection_s = 0.0;  // GPU timestamps around all passes; 0 without timestamps
 };
 
@@ -70,11 +91,14 @@ class Projector {
 
  private:
   explicit Projector(Device& device) : device_(device) {}
+  core::Status composite_pass(const CompositeHook& hook, core::Status local, const gpu::RenderParams& p, std::uint32_t k);
+
   Device& device_;
   ComputePipeline accumulate_, resolve_;
   Buffer params_, table_, counters_, samples_, sums_, rgba_, depth_;
   std::unique_ptr<Timestamps> timestamps_;
   core::TransferTable table_info_;
+  std::vector<std::uint64_t> host_samples_;  // a pass's samples on the host, for the composite hook
   bool has_table_ = false;
   std::uint64_t last_upload_bytes_ = 0;
   std::uint32_t image_w_ = 0, image_h_ = 0, image_l_ = 0, reps_per_pass_ = 0;

@@ -1,6 +1,10 @@
 // pbvr render FILE --field NAME --tf TF.json [--tf TF2.json ...] [--range lo,hi] [camera]
 //   --size WxH --dt DT --mode node --repetitions R --subpixel L --density claim|dual --seed S
 //   -o OUT.exr|OUT.png [--report FILE.json] [--shading] [--background r,g,b] [--force]
+//
+// Under an MPI launcher (mpirun -np N pbvr render ...) every rank reads the file, takes its part
+// of a spatial split of the cells (core/partition.h) and projects its particles; the ranks
+// composite per repetition (insitu/distributed.h) and rank 0 writes the image and the report.
 #include <unistd.h>
 
 #include <chrono>
@@ -14,9 +18,11 @@
 #include "core/io/writers.h"
 #include "core/merge.h"
 #include "core/node_particles.h"
+#include "core/partition.h"
 #include "examples/cli/commands.h"
 #include "examples/cli/scene_options.h"
 #include "core/cell_particles.h"
+#include "insitu/distributed.h"
 #include "vk/cell_renderer.h"
 #include "vk/node_renderer.h"
 
@@ -67,9 +73,35 @@ struct ModeRenderer {
   std::function<core::Result<core::Image>(nlohmann::json&)> render;
 };
 
+// This rank's share of the mesh in a distributed render: the part's geometry and the field
+// restricted to it (the whole mesh and field on one rank).
+struct RankMesh {
+  std::optional<core::MeshPart> part;
+  core::ScalarField scalar;
+  core::MeshView view(const core::Mesh& whole) const { return part ? part->mesh.view() : whole.view(); }
+};
+
+core::Result<RankMesh> rank_mesh(const core::Mesh& mesh, core::ScalarField scalar, const insitu::Ranks& ranks) {
+  RankMesh out;
+  if (ranks.size() == 1) {
+    out.scalar = std::move(scalar);
+    return out;
+  }
+  PBVR_ASSIGN_OR_RETURN(const std::vector<std::int32_t> cell_part, core::spatial_partition(mesh.view(), ranks.size()));
+  PBVR_ASSIGN_OR_RETURN(out.part, core::extract_part(mesh.view(), cell_part, ranks.rank()));
+  out.scalar = core::restrict_scalar(scalar, *out.part);
+  return out;
+}
+
 }  // namespace
 
 int run_render(std::span<char* const> argv) {
+  auto launched = insitu::Ranks::from_launcher();
+  if (!launched.ok()) return report_failure(launched.status().message);
+  insitu::Ranks& ranks = **launched;
+  // Every rank fails alike before the first collective (same arguments, same files), and after it
+  // only through agree(): rank 0 says why.
+  const auto fail = [&](const std::string& message) { return ranks.root() ? report_failure(message) : 1; };
   std::vector<OptionSpec> specs = scene_option_specs();
   for (const char* flag : {"shading"}) specs.push_back({flag, false});
   for (const char* value : {"mode", "repetitions", "subpixel", "density", "seed", "report", "radius-cap", "line-radius",
@@ -77,26 +109,26 @@ int run_render(std::span<char* const> argv) {
     specs.push_back({value, true});
   }
   auto args = parse_args(argv, specs, "render");
-  if (!args.ok()) return report_failure(args.status().message);
+  if (!args.ok()) return fail(args.status().message);
   auto options = scene_options(*args);
-  if (!options.ok()) return report_failure(options.status().message);
+  if (!options.ok()) return fail(options.status().message);
   const std::string mode = args->get("mode").value_or("node");
-  if (mode != "node" && mode != "cell") return report_failure(core::cat("--mode: '", mode, "' is neither node nor cell"));
+  if (mode != "node" && mode != "cell") return fail(core::cat("--mode: '", mode, "' is neither node nor cell"));
   // An option of the other mode is a mistake, not something to ignore silently.
   const auto node_only = {"density", "shading", "radius-cap", "line-radius", "line-radius-px", "merge-nodes"};
   const auto cell_only = {"sampler", "radius", "radius-pixels", "max-particles"};
   for (const char* name : mode == "node" ? cell_only : node_only) {
-    if (args->has(name)) return report_failure(core::cat("--", name, " applies to --mode ", mode == "node" ? "cell" : "node", " only"));
+    if (args->has(name)) return fail(core::cat("--", name, " applies to --mode ", mode == "node" ? "cell" : "node", " only"));
   }
-  if (args->has("radius") && args->has("radius-pixels")) return report_failure("--radius and --radius-pixels exclude each other");
+  if (args->has("radius") && args->has("radius-pixels")) return fail("--radius and --radius-pixels exclude each other");
   auto cell_settings = cell_options(*args);
-  if (!cell_settings.ok()) return report_failure(cell_settings.status().message);
+  if (!cell_settings.ok()) return fail(cell_settings.status().message);
   const std::string density_name = args->get("density").value_or("dual");
-  if (density_name != "claim" && density_name != "dual") return report_failure(core::cat("--density: '", density_name, "' is neither claim nor dual"));
+  if (density_name != "claim" && density_name != "dual") return fail(core::cat("--density: '", density_name, "' is neither claim nor dual"));
   const std::string merge = args->get("merge-nodes").value_or("auto");
-  if (merge != "auto" && merge != "on" && merge != "off") return report_failure(core::cat("--merge-nodes: '", merge, "' is not auto, on or off"));
+  if (merge != "auto" && merge != "on" && merge != "off") return fail(core::cat("--merge-nodes: '", merge, "' is not auto, on or off"));
   auto parsed = render_options(*args);
-  if (!parsed.ok()) return report_failure(parsed.status().message);
+  if (!parsed.ok()) return fail(parsed.status().message);
   vk::RenderOptions render = std::move(parsed).value();
   render.shading = args->has("shading");
   render.background = options->background;
@@ -104,10 +136,13 @@ int run_render(std::span<char* const> argv) {
   nlohmann::json report;
   const auto load_started = Clock::now();
   auto scene = load_scene(*options);
-  if (!scene.ok()) return report_failure(scene.status().message);
+  if (auto s = ranks.agree(scene.ok() ? core::Status::success() : scene.status()); !s.ok()) return fail(s.message);
   report["load_s"] = since(load_started);
-  for (const auto& note : scene->notes) std::cerr << "pbvr: " << note << "\n";
+  if (ranks.root()) {
+    for (const auto& note : scene->notes) std::cerr << "pbvr: " << note << "\n";
+  }
   render.dt = scene->dt;
+  if (ranks.size() > 1) render.composite = ranks.hook();
 
   // Debug builds run with the validation layer (its messages are printed at the end).
 #ifdef NDEBUG
@@ -115,12 +150,7 @@ int run_render(std::span<char* const> argv) {
 #else
   constexpr bool kValidation = true;
 #endif
-  const auto device_started = Clock::now();
-  auto device = vk::create_device({.selector = args->get("device").value_or(""), .validation = kValidation});
-  if (!device.ok()) return report_failure(device.status().message);
-  report["setup"]["device_s"] = since(device_started);
-  report["setup"]["device"] = (*device)->info.name;
-  const bool terminal = isatty(STDOUT_FILENO) != 0;
+  const bool terminal = ranks.root() && isatty(STDOUT_FILENO) != 0;
   if (terminal) {
     render.progress = [](int done, int total) {
       std::printf("\rrepetitions %d/%d", done, total);
@@ -128,54 +158,64 @@ int run_render(std::span<char* const> argv) {
     };
   }
 
-  const auto setup_started = Clock::now();
+  std::unique_ptr<vk::Device> device;
   core::Mesh mesh = std::move(scene->loaded.mesh);
-  core::ScalarField scalar = std::move(scene->scalar);
   ModeRenderer mode_renderer;
   std::unique_ptr<vk::NodeRenderer> node_renderer;
   std::unique_ptr<vk::CellRenderer> cell_renderer;
-  if (mode == "node") {
-    if (merge != "off") {
+  // Everything up to the first render is local to each rank; the ranks agree on it once.
+  const auto setup = [&]() -> core::Status {
+    const auto device_started = Clock::now();
+    PBVR_ASSIGN_OR_RETURN(device, vk::create_device({.selector = args->get("device").value_or(""), .validation = kValidation}));
+    report["setup"]["device_s"] = since(device_started);
+    report["setup"]["device"] = device->info.name;
+    const auto setup_started = Clock::now();
+    core::ScalarField scalar = std::move(scene->scalar);
+    if (mode == "node" && merge != "off") {
       const double tolerance = core::default_merge_tolerance(mesh.view());
       const core::NodeMap map = core::find_coincident_nodes(mesh.view(), tolerance);
       if (merge == "on" || map.unique_count < mesh.node_count()) {
-        auto merged = core::merge_coincident_nodes(mesh.view(), tolerance);
-        if (!merged.ok()) return report_failure(merged.status().message);
-        std::cerr << "pbvr: merged " << merged->merged_nodes << " coincident nodes (node particles need shared nodes; --merge-nodes off keeps them)\n";
-        mesh = std::move(merged->mesh);
-        auto s = core::select_scalar(mesh.view(), scene->field);
-        if (!s.ok()) return report_failure(s.status().message);
-        scalar = std::move(s).value();
+        PBVR_ASSIGN_OR_RETURN(core::MergeResult merged, core::merge_coincident_nodes(mesh.view(), tolerance));
+        if (ranks.root()) {
+          std::cerr << "pbvr: merged " << merged.merged_nodes << " coincident nodes (node particles need shared nodes; --merge-nodes off keeps them)\n";
+        }
+        mesh = std::move(merged.mesh);
+        PBVR_ASSIGN_OR_RETURN(scalar, core::select_scalar(mesh.view(), scene->field));
       }
     }
-    auto particles = core::build_node_particles(mesh.view(), scalar,
-                                                density_name == "claim" ? core::NodeVolume::claim : core::NodeVolume::dual, render.shading);
-    if (!particles.ok()) return report_failure(core::cat(options->input.string(), ": ", particles.status().message));
+    PBVR_ASSIGN_OR_RETURN(const RankMesh local, rank_mesh(mesh, std::move(scalar), ranks));
+    const core::MeshView view = local.view(mesh);
+    if (mode == "node") {
+      auto particles = core::build_node_particles(view, local.scalar,
+                                                  density_name == "claim" ? core::NodeVolume::claim : core::NodeVolume::dual, render.shading);
+      if (!particles.ok()) return core::error(particles.status().code, core::cat(options->input.string(), ": ", particles.status().message));
+      if (local.part) PBVR_TRY(core::set_part_ownership(*particles, local.part->global_nodes, local.part->owned_nodes));
+      report["setup"]["particles_s"] = since(setup_started);
+      const auto upload_started = Clock::now();
+      PBVR_ASSIGN_OR_RETURN(node_renderer, vk::NodeRenderer::create(*device, *particles));
+      report["setup"]["mesh_upload_s"] = since(upload_started);
+      report["setup"]["nodes_without_particle"] = particles->without_particle - particles->not_owned;
+      mode_renderer.set_table = [&](const core::TransferTable& t) { return node_renderer->set_transfer_function(t); };
+      mode_renderer.render = [&](nlohmann::json& row) -> core::Result<core::Image> {
+        vk::RenderStats stats;
+        auto image = node_renderer->render(scene->camera, render, &stats);
+        row.update(stats_json(stats));
+        row["table_bytes"] = node_renderer->last_upload_bytes();
+        return image;
+      };
+      return core::Status::success();
+    }
+    if (ranks.size() > 1 && cell_settings->max_particles > 0) {
+      return core::error(core::Code::unsupported, "--max-particles is not available with several ranks yet (the budget needs the total over all ranks)");
+    }
+    auto particles = core::build_cell_particles(view, local.scalar);
+    if (!particles.ok()) return core::error(particles.status().code, core::cat(options->input.string(), ": ", particles.status().message));
+    if (local.part) PBVR_TRY(core::set_part_keys(*particles, local.part->global_cells));
     report["setup"]["particles_s"] = since(setup_started);
     const auto upload_started = Clock::now();
-    auto created = vk::NodeRenderer::create(**device, *particles);
-    if (!created.ok()) return report_failure(created.status().message);
-    node_renderer = std::move(created).value();
+    PBVR_ASSIGN_OR_RETURN(cell_renderer, vk::CellRenderer::create(*device, *particles));
     report["setup"]["mesh_upload_s"] = since(upload_started);
-    report["setup"]["nodes_without_particle"] = particles->without_particle;
-    mode_renderer.set_table = [&](const core::TransferTable& t) { return node_renderer->set_transfer_function(t); };
-    mode_renderer.render = [&](nlohmann::json& row) -> core::Result<core::Image> {
-      vk::RenderStats stats;
-      auto image = node_renderer->render(scene->camera, render, &stats);
-      row.update(stats_json(stats));
-      row["table_bytes"] = node_renderer->last_upload_bytes();
-      return image;
-    };
-  } else {
-    auto particles = core::build_cell_particles(mesh.view(), scalar);
-    if (!particles.ok()) return report_failure(core::cat(options->input.string(), ": ", particles.status().message));
-    report["setup"]["particles_s"] = since(setup_started);
-    const auto upload_started = Clock::now();
-    auto created = vk::CellRenderer::create(**device, *particles);
-    if (!created.ok()) return report_failure(created.status().message);
-    cell_renderer = std::move(created).value();
-    report["setup"]["mesh_upload_s"] = since(upload_started);
-    report["setup"]["cells_without_particles"] = particles->unusable_cells;
+    report["setup"]["cells_without_particles"] = particles->unusable_cells - particles->ghost_cells;
     mode_renderer.set_table = [&](const core::TransferTable& t) { return cell_renderer->set_transfer_function(t); };
     mode_renderer.render = [&](nlohmann::json& row) -> core::Result<core::Image> {
       vk::CellRenderStats stats;
@@ -190,35 +230,57 @@ int run_render(std::span<char* const> argv) {
       }
       return image;
     };
-  }
+    return core::Status::success();
+  };
+  if (auto s = ranks.agree(setup()); !s.ok()) return fail(s.message);
   for (std::size_t k = 0; k < scene->tfs.size(); ++k) {
     const auto tf_started = Clock::now();
     const core::TransferTable table = core::tabulate(scene->tfs[k]);
-    if (auto s = mode_renderer.set_table(table); !s.ok()) return report_failure(s.message);
-    nlohmann::json row = {{"transfer_function", scene->tfs[k].name}, {"upload_s", since(tf_started)}};
-    auto image = mode_renderer.render(row);
+    nlohmann::json row = {{"transfer_function", scene->tfs[k].name}};
+    ranks.reset_stats();
+    // A failed table upload still takes part in the render's collectives, through the hook.
+    core::Status uploaded = mode_renderer.set_table(table);
+    row["upload_s"] = since(tf_started);
+    auto image = ranks.gather(uploaded.ok() ? mode_renderer.render(row) : core::Result<core::Image>(uploaded));
     if (terminal) std::printf("\r");
-    if (!image.ok()) return report_failure(image.status().message);
+    if (!image.ok()) return fail(image.status().message);
+    if (ranks.size() > 1) {
+      // The counters of every rank's particles (each node or cell is drawn on one rank).
+      for (const char* counter : {"particles_drawn", "particles_capped", "particles_culled", "skipped_alpha_zero"}) {
+        auto total = ranks.sum(core::Status::success(), row[counter].get<std::uint64_t>());
+        if (!total.ok()) return fail(total.status().message);
+        row[counter] = *total;
+      }
+      const insitu::CompositeStats& c = ranks.stats();
+      row["ranks"] = ranks.size();
+      row["composite"] = {{"passes", c.passes}, {"sample_bytes", c.sample_bytes}, {"composite_s", c.composite_s},
+                          {"gather_s", c.gather_s}};
+    }
     const auto out = numbered_output(options->output, k, scene->tfs.size());
     const auto write_started = Clock::now();
-    if (auto s = core::write_image(*image, out, options->overwrite); !s.ok()) return report_failure(s.message);
+    if (auto s = ranks.agree(ranks.root() ? core::write_image(*image, out, options->overwrite) : core::Status::success()); !s.ok()) {
+      return fail(s.message);
+    }
     row["output"] = out.string();
     row["write_s"] = since(write_started);
+    if (!ranks.root()) continue;
     std::cout << "wrote " << out.string() << " (" << image->width << "x" << image->height << ", " << mode << " mode, R="
-              << render.repetitions << ", " << row["particles_drawn"] << " particles, projection " << row["projection_s"] << " s)\n";
+              << render.repetitions << ", " << row["particles_drawn"] << " particles, projection " << row["projection_s"] << " s"
+              << (ranks.size() > 1 ? core::cat(", ", ranks.size(), " ranks") : std::string()) << ")\n";
     if (row["particles_capped"] > 0) {
       std::cerr << "pbvr: " << row["particles_capped"] << " caps bit: particle radius above " << render.radius_cap_pixels
                 << " px (--radius-cap)" << (mode == "cell" ? " or a cell above its particle cap" : "") << "\n";
     }
     report["renders"].push_back(row);
   }
+  for (const auto& message : device->validation_log()) std::cerr << "pbvr: validation: " << message << "\n";
+  if (!ranks.root()) return 0;
   report["options"] = {{"mode", mode}, {"density", density_name}, {"sampler", args->get("sampler").value_or("uniform")},
                        {"repetitions", render.repetitions},
                        {"subpixel", render.subpixel_level}, {"seed", render.seed}, {"dt", render.dt},
-                       {"size", {scene->camera.width, scene->camera.height}}};
-  for (const auto& message : (*device)->validation_log()) std::cerr << "pbvr: validation: " << message << "\n";
+                       {"size", {scene->camera.width, scene->camera.height}}, {"ranks", ranks.size()}};
   if (auto path = args->get("report")) {
-    if (auto s = core::io::write_file_atomically(*path, report.dump(2) + "\n", options->overwrite); !s.ok()) return report_failure(s.message);
+    if (auto s = core::io::write_file_atomically(*path, report.dump(2) + "\n", options->overwrite); !s.ok()) return fail(s.message);
   }
   return 0;
 }

@@ -373,14 +373,15 @@ PBVR_SHARED CellCount count_cell(CellParticleRecord rec) {
 
 // The number of particles of a cell in one repetition: N_E = (integral of sigma) / (pi r^2)
 // rounded randomly (floor, plus one with the probability of the fraction), drawn afresh in every
-// repetition so the expected count is exact in each; at most params.max_per_cell.
-PBVR_SHARED uint cell_particle_count(CellCount count, uint cell, uint repetition) {
+// repetition so the expected count is exact in each; at most params.max_per_cell. `key` names the
+// cell's random stream (its index, or its global id in a distributed run).
+PBVR_SHARED uint cell_particle_count(CellCount count, uint key, uint repetition) {
   pbvr_real expected = count.sigma_volume / (kPi * params.cell_radius * params.cell_radius);
   pbvr_real cap = pbvr_real(params.max_per_cell);
   if (!(expected < cap)) return params.max_per_cell;
   pbvr_real whole = floor(expected);
   uint n = uint(whole);
-  if (uniform_open(random_draw(random_stream(cell, repetition, params.seed), 0u)) < expected - whole) n += 1u;
+  if (uniform_open(random_draw(random_stream(key, repetition, params.seed), 0u)) < expected - whole) n += 1u;
   return n;
 }
 
@@ -391,10 +392,10 @@ struct CellParticle {
 
 // Particle `index` of a cell in one repetition: its stream is draw index + 1 of the cell's
 // stream (draw 0 rounds the count).
-PBVR_SHARED CellParticle cell_particle(CellNodes c, CellParticleRecord rec, CellCount count, uint cell, uint repetition,
+PBVR_SHARED CellParticle cell_particle(CellNodes c, CellParticleRecord rec, CellCount count, uint key, uint repetition,
                                        uint index) {
   Draws d;
-  d.stream = random_draw(random_stream(cell, repetition, params.seed), index + 1u);
+  d.stream = random_draw(random_stream(key, repetition, params.seed), index + 1u);
   d.next = 0u;
   pbvr_vec3 pc = cell_particle_position(c, rec, count, d);
   // Position and scalar from one evaluation of the shape functions.

@@ -67,14 +67,15 @@ PBVR_SHARED NodeParticleSize node_particle_size(NodeRecord n) {
   return z;
 }
 
-// The particle of a node of size z in one repetition.
-PBVR_SHARED NodeParticle place_node_particle(NodeRecord n, NodeParticleSize z, uint node, uint repetition) {
+// The particle of a node of size z in one repetition; `key` names the node's random stream (its
+// index, or its global id in a distributed run).
+PBVR_SHARED NodeParticle place_node_particle(NodeRecord n, NodeParticleSize z, uint key, uint repetition) {
   NodeParticle p;
   p.center = pbvr_vec3(pbvr_real(0.0), pbvr_real(0.0), pbvr_real(0.0));
   p.radius = z.radius;
   p.status = z.status;
   if (z.status != kParticleDrawn) return p;
-  uint stream = random_stream(node, repetition, params.seed);
+  uint stream = random_stream(key, repetition, params.seed);
   if (n.dimension == 1u && uniform_open(random_draw(stream, 5u)) >= z.alpha) {
     p.status = kRodNotDrawn;
     return p;

@@ -109,7 +109,10 @@ std::pair<int, int> Ranks::rows(int rank, int size, int height) {
 
 core::Status Ranks::agree(const core::Status& local) {
   if (!failure_.ok()) return failure_;
-  if (size_ == 1) return local;
+  if (size_ == 1) {
+    if (!local.ok()) failure_ = local;
+    return local;
+  }
 #ifdef PBVR_HAVE_MPI
   // The lowest failing rank (size_ when none), then its code and message from it.
   int mine = local.ok() ? size_ : rank_, first = size_;

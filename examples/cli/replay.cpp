@@ -6,13 +6,22 @@
 // step fixes camera, dt and TF range; DIR gets the images, the Cinema index and the step log. A
 // step whose mesh equals the previous step's keeps the topology version, so only its scalars go
 // to the device. Coincident nodes are merged as pbvr render does.
+//
+// Batch under MPI (mpirun -np N pbvr replay ... --distribute steps): the selected steps are dealt
+// round-robin to the ranks, each rendering its own through its own adaptor into DIR/rankR (a
+// complete output of its steps: Cinema index, log, images). Every rank fixes camera, dt and TF
+// range from the first selected step, as one rank does, so the images of all ranks match.
 #include <iostream>
 
 #include "core/io/parse.h"
 #include "core/io/readers.h"
+#include "core/geometry.h"
+#include "core/scene_setup.h"
 #include "examples/cli/commands.h"
 #include "examples/cli/scene_options.h"
 #include "insitu/adaptor.h"
+#include "insitu/distributed.h"
+#include "insitu/steering.h"
 
 namespace pbvr::cli {
 
@@ -83,11 +92,33 @@ core::Result<insitu::Options> replay_options(const Args& args, const SceneOption
   return o;
 }
 
+// What one rank's first step would fix (camera, dt, TF range), taken from the first selected
+// step and set as options, so that ranks starting at different steps render alike.
+core::Status fix_view_from(const core::Mesh& first, insitu::Options& o) {
+  const core::MeshView mesh = first.view();
+  PBVR_ASSIGN_OR_RETURN(const core::Camera camera, core::scene_camera(core::bounds(mesh), o.width, o.height, o.camera));
+  o.camera.eye = camera.eye;
+  o.camera.target = camera.target;
+  o.camera.up = camera.up;
+  if (camera.projection == core::Projection::orthographic) o.camera.ortho = camera.ortho_height;
+  else o.camera.fovy = camera.fovy_degrees;
+  if (!o.dt) o.dt = core::mean_edge_length(mesh);
+  const core::FieldView* fallback = core::default_field(mesh);
+  if (!o.field && fallback == nullptr) return error(Code::invalid_argument, "the first step has no fields to render");
+  if (!o.field) o.field = fallback->name;
+  PBVR_ASSIGN_OR_RETURN(const core::FieldSelector selector, core::parse_field_selector(*o.field));
+  PBVR_ASSIGN_OR_RETURN(const core::ScalarField scalar, core::select_scalar(mesh, selector));
+  PBVR_ASSIGN_OR_RETURN(const insitu::TfSource tf, insitu::TfSource::open(o.tf));
+  // fit_transfer_function's rule: a range given, or the data's for built-ins and range_from_data.
+  if (!o.range.range && (o.range.from_data || tf.builtin())) o.range.range = std::array<double, 2>{scalar.min, scalar.max};
+  return core::Status::success();
+}
+
 }  // namespace
 
 int run_replay(std::span<char* const> argv) {
   std::vector<OptionSpec> specs = scene_option_specs();
-  for (const char* value : {"mode", "repetitions", "subpixel", "seed", "steps", "device"}) specs.push_back({value, true});
+  for (const char* value : {"mode", "repetitions", "subpixel", "seed", "steps", "device", "distribute"}) specs.push_back({value, true});
   specs.push_back({"exr", false});
   auto args = parse_args(argv, specs, "replay");
   if (!args.ok()) return report_failure(args.status().message);
@@ -101,6 +132,25 @@ int run_replay(std::span<char* const> argv) {
   if (!steps.ok()) return report_failure(steps.status().message);
   auto options = replay_options(*args, *scene);
   if (!options.ok()) return report_failure(options.status().message);
+  const std::string distribute = args->get("distribute").value_or("steps");
+  if (distribute != "steps") {
+    return report_failure(cat("--distribute: '", distribute, "' is not available; steps (round-robin over the ranks) is"));
+  }
+  auto launched = insitu::Ranks::from_launcher();
+  if (!launched.ok()) return report_failure(launched.status().message);
+  insitu::Ranks& ranks = **launched;
+  if (ranks.size() > 1) {
+    // Each rank's share, and the view one rank would fix at the first selected step.
+    std::vector<std::size_t> mine;
+    for (std::size_t k = static_cast<std::size_t>(ranks.rank()); k < steps->size(); k += static_cast<std::size_t>(ranks.size())) {
+      mine.push_back((*steps)[k]);
+    }
+    auto first = core::io::read_series_step(*series, steps->front());
+    core::Status fixed = first.ok() ? fix_view_from(first->mesh, *options) : first.status();
+    options->output_dir /= cat("rank", ranks.rank());
+    if (auto s = ranks.agree(fixed); !s.ok()) return ranks.root() ? report_failure(s.message) : 1;
+    *steps = std::move(mine);
+  }
   auto adaptor = insitu::Adaptor::create(std::move(options).value());
   if (!adaptor.ok()) return report_failure(adaptor.status().message);
 
@@ -121,8 +171,9 @@ int run_replay(std::span<char* const> argv) {
     std::cout << "step " << k << " (time " << series->steps[k].time << ") rendered\n";
   }
   const insitu::Stats stats = (*adaptor)->stats();
+  const auto into = ranks.size() > 1 ? scene->output / cat("rank", ranks.rank()) : scene->output;
   std::cout << "replayed " << stats.renders << " of " << steps->size() << " steps (" << stats.mesh_setups << " mesh setups) into "
-            << (scene->output / "pbvr.cdb").string() << "\n";
+            << (into / "pbvr.cdb").string() << (ranks.size() > 1 ? cat(" on rank ", ranks.rank(), " of ", ranks.size()) : "") << "\n";
   return failed == 0 ? 0 : report_failure(cat(failed, " of ", steps->size(), " steps failed"));
 }
 

@@ -31,4 +31,11 @@ foreach(ranks 1 2 4)
               -P ${CMAKE_CURRENT_SOURCE_DIR}/render_ranks.cmake)
     set_tests_properties(${test} PROPERTIES LABELS "mpi;gpu;no_sanitizer" TIMEOUT 120 ENVIRONMENT "${PBVR_MPI_TEST_ENVIRONMENT}")
   endforeach()
+  # Batch: pbvr replay --distribute steps.
+  add_test(NAME Mpi.ReplayStepsMatchOneRank.np${ranks}
+    COMMAND "${CMAKE_COMMAND}" -DPBVR=$<TARGET_FILE:pbvr> -DMPIEXEC=${MPIEXEC_EXECUTABLE} -DRANKS=${ranks}
+            -DINPUT=${PBVR_DATA_DIR}/mfem/tinyzoo/heat.pvd -DWORK=${CMAKE_CURRENT_BINARY_DIR}/replay_np${ranks}
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/replay_ranks.cmake)
+  set_tests_properties(Mpi.ReplayStepsMatchOneRank.np${ranks} PROPERTIES LABELS "mpi;gpu;no_sanitizer" TIMEOUT 120
+                                                                      ENVIRONMENT "${PBVR_MPI_TEST_ENVIRONMENT}")
 endforeach()

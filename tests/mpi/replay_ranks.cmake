@@ -1,0 +1,38 @@
+# cmake -DPBVR=pbvr -DMPIEXEC=mpirun -DRANKS=N -DINPUT=SERIES.pvd -DWORK=DIR -P replay_ranks.cmake
+# Issue 7's batch mode: `mpirun -np N pbvr replay --distribute steps` deals the steps round-robin
+# to the ranks (DIR/rankR each; DIR itself on one rank), and every step's image equals the one-rank replay's, byte for byte
+# (all ranks fix camera, dt and TF range at the first step, as one rank does).
+file(REMOVE_RECURSE "${WORK}")
+set(args --size 64x64 --repetitions 4)
+execute_process(COMMAND "${PBVR}" replay "${INPUT}" ${args} -o "${WORK}/one" RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "one rank failed (${rc}): ${out}${err}")
+endif()
+execute_process(COMMAND "${MPIEXEC}" --oversubscribe -np ${RANKS} "${PBVR}" replay "${INPUT}" ${args} --distribute steps -o "${WORK}/ranks"
+                RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "${RANKS} ranks failed (${rc}): ${out}${err}")
+endif()
+file(GLOB images "${WORK}/one/pbvr.cdb/image/*.png")
+list(LENGTH images count)
+if(count LESS 2)
+  message(FATAL_ERROR "the one-rank replay wrote ${count} images")
+endif()
+foreach(image IN LISTS images)
+  get_filename_component(name "${image}" NAME)
+  if(RANKS EQUAL 1)  # one rank writes DIR itself
+    file(GLOB copies "${WORK}/ranks/pbvr.cdb/image/${name}")
+  else()
+    file(GLOB copies "${WORK}/ranks/rank*/pbvr.cdb/image/${name}")
+  endif()
+  list(LENGTH copies copies_count)
+  if(NOT copies_count EQUAL 1)
+    message(FATAL_ERROR "${name}: rendered by ${copies_count} ranks, not one")
+  endif()
+  file(SHA256 "${image}" a)
+  file(SHA256 "${copies}" b)
+  if(NOT a STREQUAL b)
+    message(FATAL_ERROR "${name} differs between one rank and ${RANKS} ranks (${copies})")
+  endif()
+endforeach()
+message(STATUS "${count} steps over ${RANKS} ranks: identical to one rank")

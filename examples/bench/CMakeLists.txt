@@ -20,6 +20,13 @@ if(NOT PBVR_CORE_ONLY)
   target_link_libraries(pbvr_bench_modes PRIVATE pbvr_bench_util pbvr_vk)
   target_compile_definitions(pbvr_bench_modes PRIVATE PBVR_DATA_DIR="${PBVR_DATA_DIR}")
 
+  # Issue 7: the depth composite across MPI ranks (run under mpirun).
+  if(MPI_C_FOUND)
+    add_executable(pbvr_bench_composite composite_bench.cpp)
+    pbvr_target(pbvr_bench_composite)
+    target_link_libraries(pbvr_bench_composite PRIVATE pbvr_bench_util pbvr_insitu)
+  endif()
+
   # Issue 4: point rasterisation against the compute splat. Its shaders include the shared bodies
   # but stay out of the production shader library.
   pbvr_add_shaders(pbvr_bench_raster_shaders

@@ -8,14 +8,11 @@ set_target_properties(pbvr_insitu PROPERTIES POSITION_INDEPENDENT_CODE ON CXX_VI
                                              VISIBILITY_INLINES_HIDDEN ON)
 target_link_libraries(pbvr_insitu PUBLIC pbvr_vk pbvr_core Threads::Threads PRIVATE pbvr_shaders nlohmann_json::nlohmann_json)
 target_compile_definitions(pbvr_insitu PRIVATE PBVR_VERSION="${PROJECT_VERSION}")
-# MPI only inside distributed.cpp (and c_api.cpp for the communicator): no pbvr header includes mpi.h.
+# MPI only inside distributed.cpp: no pbvr header includes mpi.h.
 if(MPI_C_FOUND)
   target_link_libraries(pbvr_insitu PRIVATE MPI::MPI_C)
   # OMPI_SKIP_MPICXX: the C API only (OpenMPI would pull in its deprecated C++ bindings).
   set_source_files_properties(distributed.cpp PROPERTIES COMPILE_DEFINITIONS "PBVR_HAVE_MPI;OMPI_SKIP_MPICXX;MPICH_SKIP_MPICXX")
-  set(PBVR_MPI_ENABLED ON)
-else()
-  set(PBVR_MPI_ENABLED OFF)
 endif()
 
 # libpbvr.so: the C ABI (pbvr.h). It exports exactly the functions in pbvr.symbols.txt (a version

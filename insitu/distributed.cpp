@@ -20,10 +20,6 @@ using core::cat;
 using core::Code;
 using core::error;
 
-double since(std::chrono::steady_clock::time_point t) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
-}
-
 bool launched_by_mpi() {
   for (const char* name : {"OMPI_COMM_WORLD_SIZE", "PMIX_RANK", "PMI_SIZE"}) {
     if (std::getenv(name) != nullptr) return true;
@@ -32,6 +28,10 @@ bool launched_by_mpi() {
 }
 
 #ifdef PBVR_HAVE_MPI
+double since(std::chrono::steady_clock::time_point t) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+}
+
 core::Status mpi_status(int rc, const char* call) {
   if (rc == MPI_SUCCESS) return core::Status::success();
   char text[MPI_MAX_ERROR_STRING];

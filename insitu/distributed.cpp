@@ -152,7 +152,7 @@ core::Status Ranks::composite(const core::Status& local, const vk::SamplePass& p
       return failure_ = error(Code::unsupported, cat("a slice of ", length * pass.count, " samples exceeds one MPI count"));
     }
     counts[r] = static_cast<int>(length * pass.count);
-    for (std::uint32_t k = 0; k < pass.count; ++k) {
+    for (std::uint32_t k = 0; k < pass.count && length > 0; ++k) {
       std::memcpy(send.data() + at, pass.samples.data() + k * per_repetition + begin, length * 8);
       at += length;
     }
@@ -167,7 +167,7 @@ core::Status Ranks::composite(const core::Status& local, const vk::SamplePass& p
   const auto [first, last] = rows(rank_, size_, static_cast<int>(pass.height));
   const std::size_t begin = static_cast<std::size_t>(first) * pass.subpixel * row;
   const std::size_t length = static_cast<std::size_t>(last - first) * pass.subpixel * row;
-  for (std::uint32_t k = 0; k < pass.count; ++k) {
+  for (std::uint32_t k = 0; k < pass.count && length > 0; ++k) {  // a rank may have no rows (height < ranks)
     std::memcpy(pass.samples.data() + k * per_repetition + begin, mine.data() + k * length, length * 8);
   }
   ++stats_.passes;

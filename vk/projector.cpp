@@ -143,7 +143,8 @@ core::Result<core::Image> Projector::run(const core::Camera& camera, const Rende
       vkCmdFillBuffer(cmd, samples_.handle, 0, std::uint64_t{p.sample_count} * 8 * k, 0xFFFFFFFFu);
       compute_barrier(cmd);
     });
-    if (options.profile_phases) PBVR_TRY(submit(&clear_s));
+    // With a composite, clear and splat go in one submission: every failure must reach the hook.
+    if (options.profile_phases && !options.composite) PBVR_TRY(submit(&clear_s));
     phases.push_back([&, pass](VkCommandBuffer cmd) {
       splat(cmd, pass);
       compute_barrier(cmd);

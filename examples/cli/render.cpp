@@ -233,6 +233,15 @@ int run_render(std::span<char* const> argv) {
     return core::Status::success();
   };
   if (auto s = ranks.agree(setup()); !s.ok()) return fail(s.message);
+  // Counters of the report summed over the ranks (each node or cell is drawn on one rank).
+  const auto sum_counters = [&](nlohmann::json& object, std::initializer_list<const char*> names) -> core::Status {
+    for (const char* name : names) {
+      if (ranks.size() == 1 || !object.contains(name)) continue;
+      PBVR_ASSIGN_OR_RETURN(object[name], ranks.sum(core::Status::success(), object[name].get<std::uint64_t>()));
+    }
+    return core::Status::success();
+  };
+  if (auto s = sum_counters(report["setup"], {"nodes_without_particle", "cells_without_particles"}); !s.ok()) return fail(s.message);
   for (std::size_t k = 0; k < scene->tfs.size(); ++k) {
     const auto tf_started = Clock::now();
     const core::TransferTable table = core::tabulate(scene->tfs[k]);
@@ -244,13 +253,10 @@ int run_render(std::span<char* const> argv) {
     auto image = ranks.gather(uploaded.ok() ? mode_renderer.render(row) : core::Result<core::Image>(uploaded));
     if (terminal) std::printf("\r");
     if (!image.ok()) return fail(image.status().message);
+    if (auto s = sum_counters(row, {"particles_drawn", "particles_capped", "particles_culled", "skipped_alpha_zero"}); !s.ok()) {
+      return fail(s.message);
+    }
     if (ranks.size() > 1) {
-      // The counters of every rank's particles (each node or cell is drawn on one rank).
-      for (const char* counter : {"particles_drawn", "particles_capped", "particles_culled", "skipped_alpha_zero"}) {
-        auto total = ranks.sum(core::Status::success(), row[counter].get<std::uint64_t>());
-        if (!total.ok()) return fail(total.status().message);
-        row[counter] = *total;
-      }
       const insitu::CompositeStats& c = ranks.stats();
       row["ranks"] = ranks.size();
       row["composite"] = {{"passes", c.passes}, {"sample_bytes", c.sample_bytes}, {"composite_s", c.composite_s},

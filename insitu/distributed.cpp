@@ -163,7 +163,6 @@ core::Status Ranks::composite(const core::Status& local, const vk::SamplePass& p
       !s.ok()) {
     return failure_ = s;
   }
-  std::fill(pass.samples.begin(), pass.samples.end(), vk::kEmptySample);
   const auto [first, last] = rows(rank_, size_, static_cast<int>(pass.height));
   const std::size_t begin = static_cast<std::size_t>(first) * pass.subpixel * row;
   const std::size_t length = static_cast<std::size_t>(last - first) * pass.subpixel * row;
@@ -178,6 +177,14 @@ core::Status Ranks::composite(const core::Status& local, const vk::SamplePass& p
   (void)pass;
   return core::Status::success();
 #endif
+}
+
+void Ranks::attach(vk::RenderOptions& options, int height) {
+  if (size_ == 1) return;
+  options.composite = [this](const core::Status& local, const vk::SamplePass& pass) { return composite(local, pass); };
+  const auto [first, last] = rows(rank_, size_, height);
+  options.first_row = static_cast<std::uint32_t>(first);
+  options.last_row = static_cast<std::uint32_t>(last);
 }
 
 core::Result<core::Image> Ranks::gather(core::Result<core::Image> local) {

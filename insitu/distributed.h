@@ -1,7 +1,8 @@
 // Distributed rendering across MPI ranks (issue 7). Each rank projects its own particles; per pass
 // of K repetitions the ranks composite their sample buffers by depth (the element-wise minimum of
 // the packed (depth, payload) values, MPI_Reduce_scatter with MPI_MIN on MPI_UINT64_T), each rank
-// accumulates and resolves the result, and rank 0 gathers every rank's rows of the final image.
+// accumulates and resolves its slice of pixel rows, and rank 0 gathers every rank's rows of the
+// final image.
 // Never after averaging (method.md §2): the min is the depth test, so N ranks composite to
 // exactly the sample buffer one rank fills.
 //
@@ -60,12 +61,12 @@ class Ranks {
   core::Status agree(const core::Status& local);
 
   // The composite hook of vk::RenderOptions (collective): agree, then the element-wise minimum of
-  // every rank's samples. Rank r receives and keeps its own slice of pixel rows (rows(r)); the
-  // other rows are left empty, so its accumulate adds nothing there.
+  // every rank's samples. Rank r receives its slice of pixel rows (rows(r)); the other rows keep
+  // its own samples, which its accumulate does not read (see attach).
   core::Status composite(const core::Status& local, const vk::SamplePass& pass);
-  vk::CompositeHook hook() {
-    return [this](const core::Status& local, const vk::SamplePass& pass) { return composite(local, pass); };
-  }
+  // Makes a render distributed: the composite as its hook, and this rank's rows as the rows it
+  // accumulates and resolves. Nothing changes on one rank.
+  void attach(vk::RenderOptions& options, int height);
 
   // After a render with the hook (collective): agree on each rank's image, then rank 0 gets the
   // whole image from every rank's rows; the other ranks get their own image back.

@@ -2,7 +2,8 @@
 // Adds the K repetitions of one pass into the per-pixel sums (method.md §2: the depth test has
 // happened per repetition, in the sample buffers; only now are they averaged). Each pixel sums
 // its L x L samples of every repetition in a fixed order, so the result is deterministic.
-// Threads: one per pixel.
+// Threads: one per pixel of pass.item_offset .. + item_count (a distributed render's rows; else
+// the whole image).
 #extension GL_GOOGLE_include_directive : require
 #extension GL_EXT_shader_explicit_arithmetic_types_int64 : require
 
@@ -24,9 +25,9 @@ vec4 table_entry(uint i) { return tf[i]; }
 #include "samples.glsl"
 
 void main() {
-  uint pixel = gl_GlobalInvocationID.y * gl_NumWorkGroups.x * gl_WorkGroupSize.x + gl_GlobalInvocationID.x;
-  uint pixels = params.width * params.height;
-  if (pixel >= pixels) return;
+  uint index = gl_GlobalInvocationID.y * gl_NumWorkGroups.x * gl_WorkGroupSize.x + gl_GlobalInvocationID.x;
+  if (index >= pass.item_count) return;
+  uint pixel = pass.item_offset + index;
   uint px = pixel % params.width, py = pixel / params.width;
   uint l = params.subpixel;
   uint row = params.width * l;

@@ -1,6 +1,7 @@
 #version 460
 // The last pass: averages the sums over R repetitions and L x L samples, adds the background
-// where no particle was hit, and writes RGBA + depth (core/image.h conventions).
+// where no particle was hit, and writes RGBA + depth (core/image.h conventions), for the pixels
+// pass.item_offset .. + item_count (a distributed render's rows; else the whole image).
 #extension GL_GOOGLE_include_directive : require
 
 #include "shared/limits.h"
@@ -11,10 +12,12 @@ layout(std430, binding = 0) readonly buffer Params { RenderParams params; };
 layout(std430, binding = 1) readonly buffer Sums { vec4 sums[]; };
 layout(std430, binding = 2) writeonly buffer Rgba { vec4 rgba[]; };
 layout(std430, binding = 3) writeonly buffer Depth { float depth[]; };
+layout(push_constant) uniform Push { PassConstants pass; };
 
 void main() {
-  uint pixel = gl_GlobalInvocationID.y * gl_NumWorkGroups.x * gl_WorkGroupSize.x + gl_GlobalInvocationID.x;
-  if (pixel >= params.width * params.height) return;
+  uint index = gl_GlobalInvocationID.y * gl_NumWorkGroups.x * gl_WorkGroupSize.x + gl_GlobalInvocationID.x;
+  if (index >= pass.item_count) return;
+  uint pixel = pass.item_offset + index;
   vec4 color = sums[2u * pixel];
   float depth_sum = sums[2u * pixel + 1u].x;
   float total = float(params.repetitions * params.subpixel * params.subpixel);

@@ -43,7 +43,7 @@ void dispatch_items(const Device& device, VkCommandBuffer cmd, const ComputePipe
 core::Result<std::unique_ptr<Projector>> Projector::create(Device& device) {
   std::unique_ptr<Projector> p(new Projector(device));
   PBVR_ASSIGN_OR_RETURN(p->accumulate_, create_compute_pipeline(device, shaders::accumulate, 4, sizeof(gpu::PassConstants)));
-  PBVR_ASSIGN_OR_RETURN(p->resolve_, create_compute_pipeline(device, shaders::resolve, 4, 0));
+  PBVR_ASSIGN_OR_RETURN(p->resolve_, create_compute_pipeline(device, shaders::resolve, 4, sizeof(gpu::PassConstants)));
   PBVR_ASSIGN_OR_RETURN(p->params_, create_buffer(device, sizeof(gpu::RenderParams), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, MemoryUse::upload));
   PBVR_ASSIGN_OR_RETURN(p->counters_, create_buffer(device, sizeof(gpu::RenderCounters), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, MemoryUse::readback));
   p->timestamps_ = std::make_unique<Timestamps>(device, 2);
@@ -113,7 +113,9 @@ core::Result<core::Image> Projector::run(const core::Camera& camera, const Rende
   const double upload_s = seconds_since(started);
 
   const auto projection_started = std::chrono::steady_clock::now();
-  const std::uint64_t pixels = std::uint64_t{p.width} * p.height;
+  // The pixels accumulated and resolved: options' rows of the image.
+  const std::uint32_t last_row = std::min(options.last_row, p.height), first_row = std::min(options.first_row, last_row);
+  const std::uint32_t first_pixel = first_row * p.width, pixels = (last_row - first_row) * p.width;
   const auto [pgx, pgy] = grid_for(groups_for(pixels, PBVR_WORKGROUP_SIZE), device_.caps.max_workgroup_count[0]);
   const Buffer* accumulate_buffers[] = {&params_, &table_, &samples_, &sums_};
   int done = 0, passes = 0;
@@ -133,7 +135,7 @@ core::Result<core::Image> Projector::run(const core::Camera& camera, const Rende
   while (done < options.repetitions) {
     const auto k = static_cast<std::uint32_t>(std::min<int>(static_cast<int>(reps_per_pass_), options.repetitions - done));
     const bool first = done == 0;
-    const gpu::PassConstants pass{static_cast<std::uint32_t>(done), k, 0, 0};
+    const gpu::PassConstants pass{static_cast<std::uint32_t>(done), k, first_pixel, pixels, 0};
     phases.push_back([&, first, k](VkCommandBuffer cmd) {
       if (first) {
         timestamps_->reset(cmd);
@@ -174,7 +176,8 @@ core::Result<core::Image> Projector::run(const core::Camera& camera, const Rende
   }
   const Buffer* resolve_buffers[] = {&params_, &sums_, &rgba_, &depth_};
   PBVR_TRY(submit_and_wait(device_, [&](VkCommandBuffer cmd) {
-    resolve_.dispatch(device_, cmd, resolve_buffers, nullptr, 0, pgx, pgy);
+    const gpu::PassConstants rows{0, 0, first_pixel, pixels, 0};
+    resolve_.dispatch(device_, cmd, resolve_buffers, &rows, sizeof rows, pgx, pgy);
     compute_barrier(cmd);
     timestamps_->write(cmd, 1);
   }));

@@ -49,6 +49,10 @@ struct RenderOptions : core::ParticleSettings {
   // Distributed rendering (issue 7): set, it runs between each pass's splat and its accumulate.
   // The time budget is refused with it (ranks would have to agree on when to stop).
   CompositeHook composite;
+  // The pixel rows [first_row, last_row) accumulated and resolved: the rows whose composite this
+  // rank holds in a distributed render (the rest of the image it returns is undefined). Clamped
+  // to the image.
+  std::uint32_t first_row = 0, last_row = 0xFFFFFFFFu;
 };
 
 struct RenderStats {

@@ -332,7 +332,7 @@ class RasterRenderer {
     PBVR_TRY(check_raster_support(device));
     std::unique_ptr<RasterRenderer> r(new RasterRenderer(device));
     PBVR_ASSIGN_OR_RETURN(r->accumulate_, vk::create_compute_pipeline(device, shaders::accumulate, 4, sizeof(gpu::PassConstants)));
-    PBVR_ASSIGN_OR_RETURN(r->resolve_, vk::create_compute_pipeline(device, shaders::resolve, 4, 0));
+    PBVR_ASSIGN_OR_RETURN(r->resolve_, vk::create_compute_pipeline(device, shaders::resolve, 4, sizeof(gpu::PassConstants)));
     VkDescriptorSetLayoutBinding bindings[kBufferCount]{};
     for (std::uint32_t b = 0; b < kBufferCount; ++b) {
       // The fragment stage reads only RenderParams (orthographic or not, in covers()).
@@ -428,7 +428,7 @@ class RasterRenderer {
         vk::compute_barrier(cmd);
       });
       if (options.profile_phases) PBVR_TRY(run(&copy_s));
-      const gpu::PassConstants pass{.repetition_base = first_rep, .reps_in_pass = k};
+      const gpu::PassConstants pass{.repetition_base = first_rep, .reps_in_pass = k, .item_offset = 0, .item_count = w * h};
       phases.push_back([&, pass](VkCommandBuffer cmd) {
         accumulate_.dispatch(device_, cmd, accumulate_buffers, &pass, sizeof pass, pgx, pgy);
         vk::compute_barrier(cmd);
@@ -438,7 +438,8 @@ class RasterRenderer {
     }
     const vk::Buffer* resolve_buffers[] = {&params_, &sums_, &rgba_, &depth_};
     PBVR_TRY(vk::submit_and_wait(device_, [&](VkCommandBuffer cmd) {
-      resolve_.dispatch(device_, cmd, resolve_buffers, nullptr, 0, pgx, pgy);
+      const gpu::PassConstants all_pixels{.item_offset = 0, .item_count = w * h};
+      resolve_.dispatch(device_, cmd, resolve_buffers, &all_pixels, sizeof all_pixels, pgx, pgy);
       vk::compute_barrier(cmd);
     }));
     const double projection_s = since(started);

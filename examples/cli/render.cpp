@@ -142,7 +142,7 @@ int run_render(std::span<char* const> argv) {
     for (const auto& note : scene->notes) std::cerr << "pbvr: " << note << "\n";
   }
   render.dt = scene->dt;
-  if (ranks.size() > 1) render.composite = ranks.hook();
+  ranks.attach(render, scene->camera.height);
 
   // Debug builds run with the validation layer (its messages are printed at the end).
 #ifdef NDEBUG

@@ -33,6 +33,7 @@ std::uint64_t sample_of(int rank, std::size_t i) {
 }
 
 TEST(Ranks, CompositeIsTheMinimumOverRanksInEachRanksRows) {
+  // In its rows a rank gets the minimum over all ranks; elsewhere it keeps its own samples.
   auto ranks = fresh_ranks();
   const std::uint32_t w = 13, h = 11, l = 2, k = 3;  // rows do not split evenly over 2 or 4 ranks
   const std::size_t per_repetition = std::size_t{w} * l * h * l;
@@ -42,7 +43,7 @@ TEST(Ranks, CompositeIsTheMinimumOverRanksInEachRanksRows) {
   const auto [first, last] = Ranks::rows(ranks->rank(), ranks->size(), static_cast<int>(h));
   for (std::size_t i = 0; i < samples.size(); ++i) {
     const auto row = static_cast<int>((i % per_repetition) / (std::size_t{w} * l) / l);
-    std::uint64_t expected = vk::kEmptySample;
+    std::uint64_t expected = sample_of(ranks->rank(), i);
     if (row >= first && row < last) {
       for (int r = 0; r < ranks->size(); ++r) expected = std::min(expected, sample_of(r, i));
     }
@@ -140,6 +141,7 @@ TEST(Ranks, AFailureInsideARenderEndsItOnEveryRank) {
   options.dt = core::mean_edge_length(whole.view());
   // The last rank's splat "fails": it hands the hook its error instead of samples.
   const bool failing = ranks->rank() == ranks->size() - 1;
+  ranks->attach(options, camera.height);
   options.composite = [&](const core::Status& local, const vk::SamplePass& pass) {
     return ranks->composite(failing ? core::error(core::Code::device_error, "device lost") : local, pass);
   };

@@ -1,9 +1,14 @@
 # Distributed rendering (issue 7), under mpirun with 1, 2 and 4 ranks (label mpi). As root, as in
 # CI containers, OpenMPI needs its run-as-root variables; --oversubscribe lets 4 ranks share 2 cores.
-# Not under the sanitizers (label no_sanitizer): OpenMPI's runtime leaks at MPI_Finalize by design,
-# which LeakSanitizer reports as a failure of every rank; the partitioner these tests rely on is
-# tested under ASan in pbvr_core_tests (Partition.*).
 set(PBVR_MPI_TEST_ENVIRONMENT OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_rmaps_base_oversubscribe=1)
+# Under ASan + UBSan they run with leak detection off (this overrides ./pbvr.sh test's ASAN_OPTIONS
+# for these tests only): OpenMPI 4.1 leaves what MPI_Init and its dlopen'ed components allocate at
+# MPI_Finalize, in frames LeakSanitizer cannot name (the components are unloaded), so no
+# suppression file matches them. Memory errors and undefined behaviour are still checked; leaks of
+# the partitioner are checked by pbvr_core_tests (Partition.*).
+if(PBVR_SANITIZE)
+  list(APPEND PBVR_MPI_TEST_ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
+endif()
 
 add_executable(pbvr_mpi_tests ranks_test.cpp ../core/test_util.cpp)
 pbvr_target(pbvr_mpi_tests)
@@ -12,7 +17,7 @@ target_compile_definitions(pbvr_mpi_tests PRIVATE PBVR_DATA_DIR="${PBVR_DATA_DIR
 
 foreach(ranks 1 2 4)
   add_test(NAME Mpi.Ranks.np${ranks} COMMAND "${MPIEXEC_EXECUTABLE}" --oversubscribe -np ${ranks} $<TARGET_FILE:pbvr_mpi_tests>)
-  set_tests_properties(Mpi.Ranks.np${ranks} PROPERTIES LABELS "mpi;gpu;no_sanitizer" TIMEOUT 120
+  set_tests_properties(Mpi.Ranks.np${ranks} PROPERTIES LABELS "mpi;gpu" TIMEOUT 120
                                                        ENVIRONMENT "${PBVR_MPI_TEST_ENVIRONMENT}")
   # mpirun -np N pbvr render == pbvr render, bit for bit: tetrahedra (node and cell particles) and
   # MFEM's mixed hexahedra/wedges/pyramids/tetrahedra (coincident nodes merged first).
@@ -29,13 +34,13 @@ foreach(ranks 1 2 4)
               -DINPUT=${PBVR_DATA_DIR}/${file} -DWORK=${CMAKE_CURRENT_BINARY_DIR}/${name}_np${ranks}
               "-DARGS=${mode} --size 128x128 --repetitions 4 --seed 3"
               -P ${CMAKE_CURRENT_SOURCE_DIR}/render_ranks.cmake)
-    set_tests_properties(${test} PROPERTIES LABELS "mpi;gpu;no_sanitizer" TIMEOUT 120 ENVIRONMENT "${PBVR_MPI_TEST_ENVIRONMENT}")
+    set_tests_properties(${test} PROPERTIES LABELS "mpi;gpu" TIMEOUT 120 ENVIRONMENT "${PBVR_MPI_TEST_ENVIRONMENT}")
   endforeach()
   # Batch: pbvr replay --distribute steps.
   add_test(NAME Mpi.ReplayStepsMatchOneRank.np${ranks}
     COMMAND "${CMAKE_COMMAND}" -DPBVR=$<TARGET_FILE:pbvr> -DMPIEXEC=${MPIEXEC_EXECUTABLE} -DRANKS=${ranks}
             -DINPUT=${PBVR_DATA_DIR}/mfem/tinyzoo/heat.pvd -DWORK=${CMAKE_CURRENT_BINARY_DIR}/replay_np${ranks}
             -P ${CMAKE_CURRENT_SOURCE_DIR}/replay_ranks.cmake)
-  set_tests_properties(Mpi.ReplayStepsMatchOneRank.np${ranks} PROPERTIES LABELS "mpi;gpu;no_sanitizer" TIMEOUT 120
+  set_tests_properties(Mpi.ReplayStepsMatchOneRank.np${ranks} PROPERTIES LABELS "mpi;gpu" TIMEOUT 120
                                                                       ENVIRONMENT "${PBVR_MPI_TEST_ENVIRONMENT}")
 endforeach()

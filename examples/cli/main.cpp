@@ -34,13 +34,17 @@ commands:
                                      one image per TF (OUT_0, OUT_1, ...), the TF-change path
   replay SERIES.pvd [--field NAME] [--tf TF.json|PRESET] [--range lo,hi|data] [camera, --size, --dt,
             --background as for reference] [--mode node] [--repetitions R] [--subpixel L] [--seed S]
-            [--steps a:b:c] [--exr] [--device SEL] -o DIR [--force]
+            [--steps a:b:c] [--exr] [--device SEL] [--distribute steps] -o DIR [--force]
                                      re-render a time series through the in-situ adaptor: images,
                                      Cinema index (DIR/pbvr.cdb) and step log as a solver's run
   compare A.exr B.exr [--json]       RMSE and PSNR over linear RGB
   devices [--device SEL]             the Vulkan devices and which one pbvr uses
   help                               this text
   version                            the pbvr version
+
+under mpirun -np N: render splits the mesh among the ranks and composites their particles per
+repetition (the image one rank gives); replay --distribute steps deals the steps to the ranks
+(DIR/rankR each)
 )";
 
 }  // namespace

@@ -208,6 +208,20 @@ TEST(Partition, GhostCellsGetNoCellParticlesAndCellsKeepTheirKeys) {
   EXPECT_EQ(local->ghost_cells, ghosts);
 }
 
+TEST(Partition, MoreRanksThanCellsLeavesEmptyParts) {
+  const Mesh mesh = test::single_cell(CellType::tetra, {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}});
+  auto cell_part = spatial_partition(mesh.view(), 3);
+  ASSERT_TRUE(cell_part.ok());
+  int nonempty = 0;
+  for (int p = 0; p < 3; ++p) {
+    auto part = extract_part(mesh.view(), *cell_part, p);
+    ASSERT_TRUE(part.ok());
+    nonempty += part->mesh.cell_count() > 0;
+    EXPECT_EQ(part->mesh.cell_count() > 0, (*cell_part)[0] == p);
+  }
+  EXPECT_EQ(nonempty, 1);
+}
+
 TEST(Partition, BadArguments) {
   const Mesh mesh = load(kCases[0]);
   EXPECT_EQ(spatial_partition(mesh.view(), 0).status().code, Code::invalid_argument);

@@ -85,23 +85,6 @@ core::Result<std::unique_ptr<Ranks>> Ranks::from_launcher() {
 #endif
 }
 
-core::Result<std::unique_ptr<Ranks>> Ranks::from_fortran(std::int32_t communicator) {
-#ifdef PBVR_HAVE_MPI
-  int initialized = 0;
-  MPI_Initialized(&initialized);
-  if (!initialized) return error(Code::invalid_argument, "a communicator was given, but MPI is not initialised");
-  std::unique_ptr<Ranks> r = serial();
-  r->impl_->comm = MPI_Comm_f2c(communicator);
-  if (r->impl_->comm == MPI_COMM_NULL) return error(Code::invalid_argument, cat("communicator ", communicator, " is MPI_COMM_NULL"));
-  PBVR_TRY(mpi_status(MPI_Comm_set_errhandler(r->impl_->comm, MPI_ERRORS_RETURN), "MPI_Comm_set_errhandler"));
-  PBVR_TRY(mpi_status(MPI_Comm_rank(r->impl_->comm, &r->rank_), "MPI_Comm_rank"));
-  PBVR_TRY(mpi_status(MPI_Comm_size(r->impl_->comm, &r->size_), "MPI_Comm_size"));
-  return r;
-#else
-  return error(Code::unsupported, cat("communicator ", communicator, " given, but this build of pbvr has no MPI"));
-#endif
-}
-
 std::pair<int, int> Ranks::rows(int rank, int size, int height) {
   const auto cut = [&](int r) { return static_cast<int>(static_cast<std::int64_t>(height) * r / size); };
   return {cut(rank), cut(rank + 1)};

@@ -44,9 +44,6 @@ class Ranks {
   // PMIX_RANK or PMI_SIZE): MPI is initialised here and finalised when the Ranks goes. Else, and
   // in a build without MPI, the single rank of a serial run.
   static core::Result<std::unique_ptr<Ranks>> from_launcher();
-  // A solver's communicator, given as a Fortran handle (MPI_Comm_c2f); MPI must be initialised
-  // by the solver. Unsupported in a build without MPI.
-  static core::Result<std::unique_ptr<Ranks>> from_fortran(std::int32_t communicator);
   static std::unique_ptr<Ranks> serial();
   ~Ranks();
   Ranks(const Ranks&) = delete;

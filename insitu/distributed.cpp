@@ -207,18 +207,31 @@ core::Result<core::Image> Ranks::gather(core::Result<core::Image> local) {
 #endif
 }
 
-core::Result<std::uint64_t> Ranks::sum(const core::Status& local, std::uint64_t value) {
-  PBVR_TRY(agree(local));
-  if (size_ == 1) return value;
+core::Status Ranks::all_sum(const void* value, void* total, bool real) {
 #ifdef PBVR_HAVE_MPI
-  std::uint64_t total = 0;
-  if (auto s = mpi_status(MPI_Allreduce(&value, &total, 1, MPI_UINT64_T, MPI_SUM, impl_->comm), "MPI_Allreduce"); !s.ok()) {
+  if (auto s = mpi_status(MPI_Allreduce(value, total, 1, real ? MPI_DOUBLE : MPI_UINT64_T, MPI_SUM, impl_->comm), "MPI_Allreduce");
+      !s.ok()) {
     return failure_ = s;
   }
-  return total;
 #else
-  return value;
+  std::memcpy(total, value, 8);
+  (void)real;
 #endif
+  return core::Status::success();
+}
+
+core::Result<std::uint64_t> Ranks::sum(const core::Status& local, std::uint64_t value) {
+  PBVR_TRY(agree(local));
+  std::uint64_t total = value;
+  if (size_ > 1) PBVR_TRY(all_sum(&value, &total, false));
+  return total;
+}
+
+core::Result<double> Ranks::sum(const core::Status& local, double value) {
+  PBVR_TRY(agree(local));
+  double total = value;
+  if (size_ > 1) PBVR_TRY(all_sum(&value, &total, true));
+  return total;
 }
 
 }  // namespace pbvr::insitu

@@ -69,8 +69,9 @@ class Ranks {
   // whole image from every rank's rows; the other ranks get their own image back.
   core::Result<core::Image> gather(core::Result<core::Image> local);
 
-  // Sum over the ranks (collective, after agree).
+  // Sum over the ranks (collective, after agree). The double sum's rounding depends on N.
   core::Result<std::uint64_t> sum(const core::Status& local, std::uint64_t value);
+  core::Result<double> sum(const core::Status& local, double value);
 
   // The pixel rows [first, last) rank r composites and sends to rank 0: contiguous, in rank order.
   static std::pair<int, int> rows(int rank, int size, int height);
@@ -81,6 +82,7 @@ class Ranks {
  private:
   struct Impl;
   Ranks();
+  core::Status all_sum(const void* value, void* total, bool real);
   std::unique_ptr<Impl> impl_;
   int rank_ = 0, size_ = 1;
   core::Status failure_;  // sticky, once agreed

@@ -101,7 +101,11 @@ core::Result<core::Image> CellRenderer::render(const core::Camera& camera, const
   if (!counts_valid_ || counted_dt_ != params.dt) PBVR_TRY(count(params, &count_s));
   // The radius, then the budget: fewer, larger particles keep sigma = rho pi r^2.
   double radius = cells.radius > 0.0 ? cells.radius : cells.radius_pixels * camera.pixel_size_at_depth(camera.view_depth(camera.target));
-  double expected = sigma_volume_ / (3.14159265358979323846 * radius * radius);
+  double sigma_volume = sigma_volume_;
+  if (cells.sum_over_ranks && cells.max_particles > 0) {
+    PBVR_ASSIGN_OR_RETURN(sigma_volume, cells.sum_over_ranks(sigma_volume_));
+  }
+  double expected = sigma_volume / (3.14159265358979323846 * radius * radius);
   const bool budget = cells.max_particles > 0 && expected > static_cast<double>(cells.max_particles);
   if (budget) {
     radius *= std::sqrt(expected / static_cast<double>(cells.max_particles));

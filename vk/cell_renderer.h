@@ -8,6 +8,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 
 #include "core/cell_particles.h"
@@ -25,6 +26,9 @@ struct CellSettings {
   double radius_pixels = 1.0;  // the particle's radius in pixels at the camera's focal distance
   std::uint64_t max_particles = 0;  // per repetition; 0: no budget
   std::uint32_t max_per_cell = 1u << 16;
+  // Distributed rendering (collective): the sum over all ranks of this rank's value, so that the
+  // budget compares the whole mesh's expected particles with max_particles. Unset: one rank.
+  std::function<core::Result<double>(double)> sum_over_ranks;
 };
 
 struct CellRenderStats : RenderStats {

@@ -205,9 +205,8 @@ int run_render(std::span<char* const> argv) {
       };
       return core::Status::success();
     }
-    if (ranks.size() > 1 && cell_settings->max_particles > 0) {
-      return core::error(core::Code::unsupported, "--max-particles is not available with several ranks yet (the budget needs the total over all ranks)");
-    }
+    // The budget compares the whole mesh's expected particles with --max-particles.
+    if (ranks.size() > 1) cell_settings->sum_over_ranks = [&](double value) { return ranks.sum(core::Status::success(), value); };
     auto particles = core::build_cell_particles(view, local.scalar);
     if (!particles.ok()) return core::error(particles.status().code, core::cat(options->input.string(), ": ", particles.status().message));
     if (local.part) PBVR_TRY(core::set_part_keys(*particles, local.part->global_cells));
@@ -225,7 +224,7 @@ int run_render(std::span<char* const> argv) {
       row["expected_particles_per_repetition"] = stats.expected_particles;
       row["particle_radius"] = stats.radius;
       row["budget_applied"] = stats.budget_applied;
-      if (stats.budget_applied) {
+      if (stats.budget_applied && ranks.root()) {
         std::cerr << "pbvr: --max-particles " << cell_settings->max_particles << " bites: radius enlarged to " << stats.radius << "\n";
       }
       return image;

@@ -23,6 +23,7 @@ foreach(ranks 1 2 4)
   # MFEM's mixed hexahedra/wedges/pyramids/tetrahedra (coincident nodes merged first).
   foreach(scene "bluntfin_node;vtk/bluntfin_tets.vtu;--mode node"
                 "bluntfin_cell;vtk/bluntfin_tets.vtu;--mode cell"
+                "bluntfin_cell_budget;vtk/bluntfin_tets.vtu;--mode cell --max-particles 1000"
                 "fichera_node;mfem/fichera16/heat.pvd;--mode node --step 4"
                 "fichera_cell;mfem/fichera16/heat.pvd;--mode cell --step 4")
     list(GET scene 0 name)

@@ -82,7 +82,7 @@ TEST(Ranks, AnErrorOnTheLastRankComesBackOnEveryRank) {
   EXPECT_EQ(ranks->agree(core::Status::success()).message, agreed.message);
   std::vector<std::uint64_t> samples(4, 0);
   EXPECT_FALSE(ranks->composite(core::Status::success(), {samples, 2, 2, 1, 1}).ok());
-  EXPECT_FALSE(ranks->sum(core::Status::success(), 1).ok());
+  EXPECT_FALSE(ranks->sum(core::Status::success(), std::uint64_t{1}).ok());
 }
 
 // bluntfin's smaller sibling: post.vtk (2,288 nodes, 8,750 tetrahedra), split among the ranks.

@@ -21,8 +21,10 @@ layout(std430, binding = 5) readonly buffer Connectivity { uint connectivity[]; 
 layout(std430, binding = 6) buffer Samples { uint64_t samples[]; };
 layout(std430, binding = 7) buffer Counters { RenderCounters counters; };
 layout(std430, binding = 8) readonly buffer Gradients { vec4 gradients[]; };
+// The key of each node's random stream (its index, or its global id on a rank of a distributed run).
+layout(std430, binding = 9) readonly buffer Keys { uint keys[]; };
 layout(push_constant) uniform Push { PassConstants pass; };
-#define PBVR_LARGE_BINDING 9
+#define PBVR_LARGE_BINDING 10
 
 NodeRecord node_at(uint i) { return nodes[i]; }
 vec3 node_xyz(uint i) { return vec3(nodes[i].x, nodes[i].y, nodes[i].z); }
@@ -49,7 +51,7 @@ void main() {
   uint payload = pack_color(color);
   int inline_side = splat_inline_side(pass.reps_in_pass);
   for (uint k = 0u; k < pass.reps_in_pass; ++k) {
-    NodeParticle p = place_node_particle(n, size, node, pass.repetition_base + k);
+    NodeParticle p = place_node_particle(n, size, keys[node], pass.repetition_base + k);
     if (p.status == kParticleDrawn) splat(p.center, p.radius, payload, k, inline_side);
   }
 }

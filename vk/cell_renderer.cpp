@@ -25,12 +25,13 @@ core::Result<std::unique_ptr<CellRenderer>> CellRenderer::create(Device& device,
   std::unique_ptr<CellRenderer> r(new CellRenderer());
   PBVR_ASSIGN_OR_RETURN(r->projector_, Projector::create(device));
   PBVR_ASSIGN_OR_RETURN(r->count_, create_compute_pipeline(device, shaders::cell_count, 7, sizeof(gpu::PassConstants)));
-  PBVR_ASSIGN_OR_RETURN(r->rep_count_, create_compute_pipeline(device, shaders::cell_rep_count, 8, sizeof(gpu::PassConstants)));
+  PBVR_ASSIGN_OR_RETURN(r->rep_count_, create_compute_pipeline(device, shaders::cell_rep_count, 9, sizeof(gpu::PassConstants)));
   PBVR_ASSIGN_OR_RETURN(r->scan_blocks_, create_compute_pipeline(device, shaders::cell_scan_blocks, 2, sizeof(gpu::PassConstants)));
-  PBVR_ASSIGN_OR_RETURN(r->generate_, create_compute_pipeline(device, shaders::cell_generate, 13, sizeof(gpu::PassConstants)));
+  PBVR_ASSIGN_OR_RETURN(r->generate_, create_compute_pipeline(device, shaders::cell_generate, 14, sizeof(gpu::PassConstants)));
   PBVR_ASSIGN_OR_RETURN(r->nodes_, device_buffer(device, particles.nodes));
   PBVR_ASSIGN_OR_RETURN(r->cells_, device_buffer(device, particles.cells));
   PBVR_ASSIGN_OR_RETURN(r->connectivity_, device_buffer(device, particles.connectivity));
+  PBVR_ASSIGN_OR_RETURN(r->keys_, device_buffer(device, particles.keys));
   PBVR_ASSIGN_OR_RETURN(r->counts_, create_buffer(device, particles.cells.size() * sizeof(gpu::CellCount),
                                                   VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, MemoryUse::device));
   r->cell_count_ = particles.cells.size();
@@ -100,7 +101,11 @@ core::Result<core::Image> CellRenderer::render(const core::Camera& camera, const
   if (!counts_valid_ || counted_dt_ != params.dt) PBVR_TRY(count(params, &count_s));
   // The radius, then the budget: fewer, larger particles keep sigma = rho pi r^2.
   double radius = cells.radius > 0.0 ? cells.radius : cells.radius_pixels * camera.pixel_size_at_depth(camera.view_depth(camera.target));
-  double expected = sigma_volume_ / (3.14159265358979323846 * radius * radius);
+  double sigma_volume = sigma_volume_;
+  if (cells.sum_over_ranks) {  // the budget is global: every rank must take the same radius
+    PBVR_ASSIGN_OR_RETURN(sigma_volume, cells.sum_over_ranks(sigma_volume_));
+  }
+  double expected = sigma_volume / (3.14159265358979323846 * radius * radius);
   const double most = cells.max_particles > 0 ? static_cast<double>(cells.max_particles)
                                              : kAutoParticlesPerSample * static_cast<double>(params.sample_count);
   const bool budget = expected > most;
@@ -110,11 +115,11 @@ core::Result<core::Image> CellRenderer::render(const core::Camera& camera, const
   }
   params.cell_radius = static_cast<float>(radius);
   const Buffer* count_buffers[] = {&projector_->params(), &projector_->table_buffer(), &nodes_, &counts_, &prefix_, &blocks_,
-                                   &projector_->counters(), &moments_};
+                                   &projector_->counters(), &moments_, &keys_};
   const Buffer* scan_buffers[] = {&blocks_, &dispatch_};
   const Buffer* generate_buffers[] = {&projector_->params(), &projector_->table_buffer(), &nodes_, &cells_, &connectivity_,
                                       &counts_, &prefix_, &blocks_, &dispatch_, &projector_->samples(), &projector_->counters(),
-                                      &moments_, &projector_->large_queue()};
+                                      &moments_, &keys_, &projector_->large_queue()};
   const auto cell_total = static_cast<std::uint32_t>(cell_count_);
   const auto runs = static_cast<std::uint32_t>((cell_count_ + PBVR_CELL_RUN - 1) / PBVR_CELL_RUN);
   Device& device = projector_->device();

@@ -8,6 +8,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 
 #include "core/cell_particles.h"
@@ -32,6 +33,9 @@ struct CellSettings {
   // grows so that sigma = rho pi r^2 holds with fewer particles.
   std::uint64_t max_particles = 0;
   std::uint32_t max_per_cell = 1u << 16;
+  // Distributed rendering (collective): the sum over all ranks of this rank's value, so that the
+  // budget compares the whole mesh's expected particles with max_particles. Unset: one rank.
+  std::function<core::Result<double>(double)> sum_over_ranks;
 };
 
 struct CellRenderStats : RenderStats {
@@ -63,7 +67,7 @@ class CellRenderer {
 
   std::unique_ptr<Projector> projector_;
   ComputePipeline count_, rep_count_, scan_blocks_, generate_;
-  Buffer nodes_, cells_, connectivity_, counts_, prefix_, blocks_, dispatch_, moments_;
+  Buffer nodes_, cells_, connectivity_, counts_, prefix_, blocks_, dispatch_, moments_, keys_;
   std::uint64_t cell_count_ = 0;
   bool cell_field_ = false;
   bool counts_valid_ = false;

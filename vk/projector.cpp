@@ -49,7 +49,7 @@ void dispatch_items(const Device& device, VkCommandBuffer cmd, const ComputePipe
 core::Result<std::unique_ptr<Projector>> Projector::create(Device& device) {
   std::unique_ptr<Projector> p(new Projector(device));
   PBVR_ASSIGN_OR_RETURN(p->accumulate_, create_compute_pipeline(device, shaders::accumulate, 4, sizeof(gpu::PassConstants)));
-  PBVR_ASSIGN_OR_RETURN(p->resolve_, create_compute_pipeline(device, shaders::resolve, 4, 0));
+  PBVR_ASSIGN_OR_RETURN(p->resolve_, create_compute_pipeline(device, shaders::resolve, 4, sizeof(gpu::PassConstants)));
   PBVR_ASSIGN_OR_RETURN(p->large_splat_, create_compute_pipeline(device, shaders::large_splat, 3, sizeof(gpu::PassConstants)));
   PBVR_TRY(p->reserve_large(kLargeInitial));
   PBVR_ASSIGN_OR_RETURN(p->params_, create_buffer(device, sizeof(gpu::RenderParams), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, MemoryUse::upload));
@@ -91,6 +91,9 @@ core::Result<std::uint32_t> Projector::prepare(const core::Camera& camera, const
   if (!(options.dt > 0.0)) return error(Code::invalid_argument, cat("dt must be positive, got ", options.dt));
   if (options.repetitions < 1) return error(Code::invalid_argument, cat("repetitions must be >= 1, got ", options.repetitions));
   if (options.first_repetition < 0) return error(Code::invalid_argument, cat("first repetition must be >= 0, got ", options.first_repetition));
+  if (options.composite && options.time_budget_s > 0.0) {
+    return error(Code::unsupported, "a time budget is not available in a distributed render (the ranks would have to agree when to stop)");
+  }
   if (options.subpixel_level < 1 || options.subpixel_level > 8) {
     return error(Code::invalid_argument, cat("subpixel level must be in [1, 8], got ", options.subpixel_level));
   }
@@ -118,6 +121,14 @@ core::Result<std::uint32_t> Projector::prepare(const core::Camera& camera, const
   return reps_per_pass_;
 }
 
+core::Status Projector::composite_pass(const CompositeHook& hook, core::Status local, const gpu::RenderParams& p, std::uint32_t k) {
+  host_samples_.resize(std::size_t{p.sample_count} * k);
+  const std::span<std::uint64_t> samples(host_samples_);
+  if (local.ok()) local = download(device_, samples_, std::as_writable_bytes(samples));
+  PBVR_TRY(hook(local, SamplePass{samples, p.width, p.height, p.subpixel, k}));
+  return upload(device_, samples_, std::as_bytes(samples));
+}
+
 core::Result<core::Image> Projector::run(const core::Camera& camera, const RenderOptions& options, gpu::RenderParams p,
                                          const SplatRecorder& splat, RenderStats* stats) {
   const auto started = std::chrono::steady_clock::now();
@@ -126,16 +137,18 @@ core::Result<core::Image> Projector::run(const core::Camera& camera, const Rende
   const double upload_s = seconds_since(started);
 
   const auto projection_started = std::chrono::steady_clock::now();
-  const std::uint64_t pixels = std::uint64_t{p.width} * p.height;
+  // The pixels accumulated and resolved: options' rows of the image.
+  const std::uint32_t last_row = std::min(options.last_row, p.height), first_row = std::min(options.first_row, last_row);
+  const std::uint32_t first_pixel = first_row * p.width, pixels = (last_row - first_row) * p.width;
   const auto [pgx, pgy] = grid_for(groups_for(pixels, PBVR_WORKGROUP_SIZE), device_.caps.max_workgroup_count[0]);
   const Buffer* accumulate_buffers[] = {&params_, &table_, &samples_, &sums_};
   int done = 0, passes = 0, reruns = 0;
   std::uint64_t large_total = 0;
   std::uint32_t k_limit = reps_per_pass_;
-  double clear_s = 0.0, splat_s = 0.0, accumulate_s = 0.0;
-  // One submission per pass for the splat (the host then reads how many large particles it
-  // queued) and one for the large particles and the accumulation; with profile_phases the clear
-  // is a submission of its own too, each timed.
+  double clear_s = 0.0, splat_s = 0.0, accumulate_s = 0.0, composite_s = 0.0;
+  // Per pass: one submission for the splat (the host then reads how many large particles it
+  // queued), one for the large particles, then the composite across ranks, if any, and one for
+  // the accumulation; with profile_phases the clear is a submission of its own too, each timed.
   std::vector<std::function<void(VkCommandBuffer)>> phases;
   auto submit = [&](double* elapsed) -> core::Status {
     const auto t = std::chrono::steady_clock::now();
@@ -150,7 +163,7 @@ core::Result<core::Image> Projector::run(const core::Camera& camera, const Rende
   while (done < options.repetitions) {
     const auto k = std::min<std::uint32_t>(k_limit, static_cast<std::uint32_t>(options.repetitions - done));
     const bool first = done == 0;
-    const gpu::PassConstants pass{static_cast<std::uint32_t>(options.first_repetition + done), k, 0, 0};
+    const gpu::PassConstants pass{static_cast<std::uint32_t>(options.first_repetition + done), k, first_pixel, pixels, 0};
     const gpu::RenderCounters before = *counters;
     phases.push_back([&, first, k](VkCommandBuffer cmd) {
       if (first) {
@@ -162,26 +175,29 @@ core::Result<core::Image> Projector::run(const core::Camera& camera, const Rende
       vkCmdFillBuffer(cmd, counters_.handle, offsetof(gpu::RenderCounters, large), sizeof(std::uint32_t), 0);
       compute_barrier(cmd);
     });
-    if (options.profile_phases) PBVR_TRY(submit(&clear_s));
+    // With a composite, clear and splat go in one submission: every failure must reach the hook.
+    if (options.profile_phases && !options.composite) PBVR_TRY(submit(&clear_s));
     phases.push_back([&, pass](VkCommandBuffer cmd) {
       splat(cmd, pass);
       compute_barrier(cmd);
     });
-    PBVR_TRY(submit(options.profile_phases ? &splat_s : nullptr));
-    const std::uint32_t queued = counters->large;
+    core::Status splatted = submit(options.profile_phases ? &splat_s : nullptr);
+    const std::uint32_t queued = splatted.ok() ? counters->large : 0u;
     if (queued > large_.bytes / sizeof(gpu::LargeParticle)) {
-      // The queue was too short: enlarge it (or, beyond its budget, take fewer repetitions) and
-      // run the pass again from the same state. The particles are the same, so is the image.
+      // The queue was too short: enlarge it (or, beyond its budget, take fewer repetitions, but
+      // not in a composite, whose ranks must agree on them) and run the pass again from the same
+      // state. The particles are the same, so is the image.
       *counters = before;
       ++reruns;
-      if (auto s = reserve_large(queued); !s.ok()) {
-        if (k == 1) return s;
+      splatted = reserve_large(queued);
+      if (splatted.ok()) continue;
+      if (k > 1 && !options.composite) {
         k_limit = (k + 1) / 2;
+        continue;
       }
-      continue;
     }
-    large_total += queued;
-    if (queued > 0) {
+    if (splatted.ok() && queued > 0) {
+      large_total += queued;
       phases.push_back([&, pass, queued](VkCommandBuffer cmd) {
         const Buffer* large_buffers[] = {&params_, &samples_, &large_};
         const std::uint32_t max_groups = device_.caps.max_workgroup_count[0];
@@ -191,7 +207,14 @@ core::Result<core::Image> Projector::run(const core::Camera& camera, const Rende
         }
         compute_barrier(cmd);
       });
-      if (options.profile_phases) PBVR_TRY(submit(&splat_s));
+      splatted = submit(options.profile_phases ? &splat_s : nullptr);
+    }
+    if (options.composite) {
+      const auto t = std::chrono::steady_clock::now();
+      PBVR_TRY(composite_pass(options.composite, std::move(splatted), p, k));
+      composite_s += seconds_since(t);
+    } else {
+      PBVR_TRY(splatted);
     }
     phases.push_back([&, pass](VkCommandBuffer cmd) {
       accumulate_.dispatch(device_, cmd, accumulate_buffers, &pass, sizeof pass, pgx, pgy);
@@ -210,7 +233,8 @@ core::Result<core::Image> Projector::run(const core::Camera& camera, const Rende
   }
   const Buffer* resolve_buffers[] = {&params_, &sums_, &rgba_, &depth_};
   PBVR_TRY(submit_and_wait(device_, [&](VkCommandBuffer cmd) {
-    resolve_.dispatch(device_, cmd, resolve_buffers, nullptr, 0, pgx, pgy);
+    const gpu::PassConstants rows{0, 0, first_pixel, pixels, 0};
+    resolve_.dispatch(device_, cmd, resolve_buffers, &rows, sizeof rows, pgx, pgy);
     compute_barrier(cmd);
     timestamps_->write(cmd, 1);
   }));
@@ -237,6 +261,7 @@ core::Result<core::Image> Projector::run(const core::Camera& camera, const Rende
     stats->clear_s = clear_s;
     stats->splat_s = splat_s;
     stats->accumulate_s = accumulate_s;
+    stats->composite_s = composite_s;
     stats->device_projection_s = timestamps_->seconds(0, 1);
   }
   return image;

@@ -14,6 +14,20 @@
 
 namespace pbvr::bench {
 
+std::optional<Args> parse_args(int argc, char** argv, const std::string& usage) {
+  Args args;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--force") args.force = true;
+    else if (a == "--quick") args.quick = true;
+    else if (a.size() > 1 && a[0] == '-') {
+      std::cerr << "unknown option " << a << "\nusage: " << usage << "\n";
+      return std::nullopt;
+    } else args.out = a;
+  }
+  return args;
+}
+
 double Timing::median() const {
   std::vector<double> s = seconds;
   std::sort(s.begin(), s.end());

@@ -2,13 +2,17 @@
 // the benchmark scenes.
 #pragma once
 
+#include <cstdlib>
 #include <functional>
+#include <iostream>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
 #include "core/mesh.h"
+#include "core/status.h"
 
 namespace pbvr::bench {
 
@@ -29,6 +33,25 @@ nlohmann::json machine();
 // The generated benchmark box: 40^3 hexahedra split into 384,000 tetrahedra (68,921 nodes) on
 // [-1, 1]^3, with the smooth node field "blob" (a sum of two Gaussians, in [0, 1]).
 core::Mesh benchmark_box(int cells_per_side = 40);
+
+// A benchmark's command line: [OUT] [--force] [--quick] (OUT: what it writes, "-" for stdout
+// unless the benchmark needs a file). An unknown option prints the usage and gives nothing.
+struct Args {
+  std::string out = "-";
+  bool force = false, quick = false;
+};
+std::optional<Args> parse_args(int argc, char** argv, const std::string& usage);
+
+// A result the benchmark cannot go on without: its value, or `what` and the error on stderr and
+// exit status 1 (benchmarks are tools run by hand, not library code).
+template <typename T>
+T must(core::Result<T> r, const char* what) {
+  if (!r.ok()) {
+    std::cerr << what << ": " << r.status().message << "\n";
+    std::exit(1);
+  }
+  return std::move(r).value();
+}
 
 // Writes `report` to `path` (refusing to overwrite unless `overwrite`) or stdout for "-".
 int write_report(const nlohmann::json& report, const std::string& path, bool overwrite);

@@ -65,14 +65,7 @@ nlohmann::json run_sequence(const Sequence& seq, const std::vector<core::Image>&
   return out;
 }
 
-template <typename T>
-T must(core::Result<T> r, const char* what) {
-  if (!r.ok()) {
-    std::cerr << "pbvr_bench_modes: " << what << ": " << r.status().message << "\n";
-    std::exit(1);
-  }
-  return std::move(r).value();
-}
+using bench::must;
 
 nlohmann::json run_scene(vk::Device& device, const std::string& name, core::Mesh mesh, const std::string& field, bool quick) {
   std::cerr << name << ":\n";
@@ -82,19 +75,19 @@ nlohmann::json run_scene(vk::Device& device, const std::string& name, core::Mesh
   }
   const core::MeshView view = mesh.view();
   const core::ScalarField scalar = must(core::select_scalar(view, {field, core::FieldSelector::kMagnitude}), "field");
-  // The initial TF (a ramp 0 -> 1), then two changes: another colour map with the quadratic ramp
-  // alpha = x^2 (sampled at 17 points), and a third map with half the first opacity.
+  // The initial TF (a ramp 0 -> 1), then two changes: another colour map with the same opacity
+  // (the same particle count: the case KVS's 1.62 s is for), and a third map with the quadratic
+  // opacity ramp x^2 / 2 (sampled at 17 points).
   std::vector<core::TransferFunction> tfs;
   tfs.push_back(*core::builtin_preset("viridis"));
   tfs.push_back(*core::builtin_preset("cool to warm"));
-  tfs[1].opacity.clear();
+  tfs[1].opacity = tfs[0].opacity;
+  tfs.push_back(*core::builtin_preset("inferno"));
+  tfs[2].opacity.clear();
   for (int k = 0; k <= 16; ++k) {
     const double x = k / 16.0;
-    tfs[1].opacity.push_back({x, x * x, 0.5, 0.0});
+    tfs[2].opacity.push_back({x, 0.5 * x * x, 0.5, 0.0});
   }
-  tfs.push_back(*core::builtin_preset("inferno"));
-  tfs[2].opacity = tfs[0].opacity;
-  for (auto& p : tfs[2].opacity) p.alpha *= 0.5;
   std::vector<core::TransferTable> tables;
   for (auto& tf : tfs) {
     tf = tf.rescaled(scalar.min, scalar.max);
@@ -193,17 +186,9 @@ nlohmann::json run_scene(vk::Device& device, const std::string& name, core::Mesh
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string out = "-";
-  bool force = false, quick = false;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "--force") force = true;
-    else if (a == "--quick") quick = true;
-    else if (a.size() > 1 && a[0] == '-') {
-      std::cerr << "pbvr_bench_modes: unknown option " << a << "\nusage: pbvr_bench_modes [REPORT.json|-] [--force] [--quick]\n";
-      return 2;
-    } else out = a;
-  }
+  const auto args = bench::parse_args(argc, argv, "pbvr_bench_modes [REPORT.json|-] [--force] [--quick]");
+  if (!args) return 2;
+  const bool quick = args->quick;
   auto device = must(vk::create_device({}), "device");
   nlohmann::json report = {{"benchmark", "Fig. 3: node vs cell particles, initial draw and TF changes"},
                            {"machine", bench::machine()},
@@ -213,5 +198,5 @@ int main(int argc, char** argv) {
   auto bluntfin = must(core::io::read_mesh(std::string(PBVR_DATA_DIR) + "/vtk/bluntfin_tets.vtu"), "bluntfin");
   report["results"].push_back(run_scene(*device, "bluntfin_tets Density", std::move(bluntfin.mesh), "Density", quick));
   report["results"].push_back(run_scene(*device, "box 40^3 x 6 tets, blob", bench::benchmark_box(), "blob", quick));
-  return bench::write_report(report, out, force);
+  return bench::write_report(report, args->out, args->force);
 }

@@ -120,14 +120,9 @@ nlohmann::json run_scene(vk::Device& device, const std::string& name, core::Mesh
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string out = "-";
-  bool force = false, quick = false;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "--force") force = true;
-    else if (a == "--quick") quick = true;
-    else out = a;
-  }
+  const auto args = bench::parse_args(argc, argv, "pbvr_bench_node [REPORT.json|-] [--force] [--quick]");
+  if (!args) return 2;
+  const bool quick = args->quick;
   auto device = vk::create_device({});
   if (!device.ok()) {
     std::cerr << "pbvr_bench_node: " << device.status().message << "\n";
@@ -141,5 +136,5 @@ int main(int argc, char** argv) {
   }
   report["results"].push_back(run_scene(**device, "bluntfin_tets Density", std::move(bluntfin->mesh), "Density", quick));
   report["results"].push_back(run_scene(**device, "box 40^3 x 6 tets, blob", bench::benchmark_box(), "blob", quick));
-  return bench::write_report(report, out, force);
+  return bench::write_report(report, args->out, args->force);
 }

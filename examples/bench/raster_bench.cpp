@@ -893,17 +893,12 @@ core::Result<nlohmann::json> run() {
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string out = "-";
-  bool force = false;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "--force") force = true;
-    else out = a;
-  }
+  const auto args = bench::parse_args(argc, argv, "pbvr_bench_raster [REPORT.json|-] [--force]");
+  if (!args) return 2;
   auto report = run();
   if (!report.ok()) {
     std::cerr << "pbvr_bench_raster: " << report.status().message << "\n";
     return 1;
   }
-  return bench::write_report(*report, out, force);
+  return bench::write_report(*report, args->out, args->force);
 }

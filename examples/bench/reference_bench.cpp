@@ -34,8 +34,8 @@ nlohmann::json run_scene(const std::string& name, const core::Mesh& mesh, const 
 }  // namespace
 
 int main(int argc, char** argv) {
-  const std::string out = argc > 1 ? argv[1] : "-";
-  const bool force = argc > 2 && std::string(argv[2]) == "--force";
+  const auto args = bench::parse_args(argc, argv, "pbvr_bench_reference [REPORT.json|-] [--force]");
+  if (!args) return 2;
   nlohmann::json report = {{"benchmark", "reference integrator"}, {"machine", bench::machine()}};
   auto bluntfin = core::io::read_mesh(std::string(PBVR_DATA_DIR) + "/vtk/bluntfin_tets.vtu");
   if (!bluntfin.ok()) {
@@ -44,5 +44,5 @@ int main(int argc, char** argv) {
   }
   report["results"].push_back(run_scene("bluntfin_tets Density", bluntfin->mesh, "Density"));
   report["results"].push_back(run_scene("box 40^3 x 6 tets, blob", bench::benchmark_box(), "blob"));
-  return bench::write_report(report, out, force);
+  return bench::write_report(report, args->out, args->force);
 }

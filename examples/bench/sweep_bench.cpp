@@ -32,14 +32,7 @@ using namespace pbvr;
 using Clock = std::chrono::steady_clock;
 double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
-template <typename T>
-T must(core::Result<T> r, const char* what) {
-  if (!r.ok()) {
-    std::cerr << "pbvr_bench_sweep: " << what << ": " << r.status().message << "\n";
-    std::exit(1);
-  }
-  return std::move(r).value();
-}
+using bench::must;
 
 // One mode on one scene: set the TF and render with the options.
 using Render = std::function<core::Result<core::Image>(const vk::RenderOptions&)>;
@@ -71,21 +64,14 @@ Scene load(const std::string& name, core::Mesh mesh, const std::string& field, i
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string prefix;
-  bool force = false, quick = false;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "--force") force = true;
-    else if (a == "--quick") quick = true;
-    else if (a.size() > 1 && a[0] == '-') {
-      std::cerr << "pbvr_bench_sweep: unknown option " << a << "\nusage: pbvr_bench_sweep OUT_PREFIX [--force] [--quick]\n";
-      return 2;
-    } else prefix = a;
-  }
-  if (prefix.empty()) {
+  const auto args = bench::parse_args(argc, argv, "pbvr_bench_sweep OUT_PREFIX [--force] [--quick]");
+  if (!args) return 2;
+  if (args->out == "-") {
     std::cerr << "usage: pbvr_bench_sweep OUT_PREFIX [--force] [--quick]\n";
     return 2;
   }
+  const std::string& prefix = args->out;
+  const bool quick = args->quick, force = args->force;
   const int pixels = quick ? 128 : 512;
   const std::vector<int> reps = quick ? std::vector<int>{1, 4} : std::vector<int>{1, 4, 16, 64, 256};
   const std::vector<int> levels = quick ? std::vector<int>{1, 2} : std::vector<int>{1, 2, 3};

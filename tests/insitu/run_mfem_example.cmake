@@ -3,14 +3,7 @@
 # (fichera-mixed-16.mesh: hexahedra, prisms, pyramids, tetrahedra) when MFEM ships it: every step
 # is rendered, only the first sets the mesh up (the later ones pass new temperatures only), and
 # the cells pbvr received, converted from MFEM's vertex order to VTK's, are none of them inverted.
-function(run)
-  execute_process(COMMAND ${ARGN} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
-  if(NOT rc EQUAL 0)
-    string(REPLACE ";" " " line "${ARGN}")
-    message(FATAL_ERROR "failed (${rc}): ${line}\n${out}\n${err}")
-  endif()
-  set(run_output "${out}" PARENT_SCOPE)
-endfunction()
+include("${CMAKE_CURRENT_LIST_DIR}/../run_command.cmake")
 
 file(REMOVE_RECURSE "${WORK_DIR}")
 set(steps 3)

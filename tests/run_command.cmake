@@ -1,0 +1,10 @@
+# run(COMMAND ARGS...) for the CTest scripts (cmake -P): runs it, fails the script with the
+# command line and its output when it exits non-zero, and leaves its stdout in run_output.
+function(run)
+  execute_process(COMMAND ${ARGN} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+  if(NOT rc EQUAL 0)
+    string(REPLACE ";" " " line "${ARGN}")
+    message(FATAL_ERROR "failed (${rc}): ${line}\n${out}\n${err}")
+  endif()
+  set(run_output "${out}" PARENT_SCOPE)
+endfunction()

@@ -128,7 +128,7 @@ struct DataArray {
   template <class T>
   static DataArray from(const std::vector<T>& values, int components = 1) {
     DataArray a = make(scalar_type_of<T>(), components, static_cast<std::int64_t>(values.size()) / components);
-    std::memcpy(a.bytes.data(), values.data(), a.bytes.size());
+    if (!a.bytes.empty()) std::memcpy(a.bytes.data(), values.data(), a.bytes.size());  // no memcpy from null
     return a;
   }
 

@@ -99,6 +99,7 @@ core::Status upload(const Device& device, Buffer& dst, std::span<const std::byte
 
 core::Status download(const Device& device, const Buffer& src, std::span<std::byte> out) {
   if (out.size() > src.bytes) return core::error(core::Code::internal, "download larger than the buffer");
+  if (out.empty()) return core::Status::success();
   if (src.mapped != nullptr) {
     std::memcpy(out.data(), src.mapped, out.size());
     return core::Status::success();

@@ -299,15 +299,21 @@ void expect_lower_dimensional(const Outcome& ref, const Outcome& node, const Out
   EXPECT_NE(cell.image.status().message.find("only surface or line cells"), std::string::npos) << cell.image.status().message;
 }
 
-// Quads in the plane z = 0.5 facing the camera (node particles: the slab of method.md §5).
-TEST_F(Stability, SurfaceCellsOnly) {
+// The (n + 1)^2 nodes of [0, 1]^2 in the plane z = 0.5, facing the camera; no cells yet.
+Case plane_lattice(int n) {
   Case c;
-  const int n = 16;
   std::vector<double> points;
   for (int j = 0; j <= n; ++j) {
     for (int i = 0; i <= n; ++i) points.insert(points.end(), {i / double(n), j / double(n), 0.5});
   }
   c.mesh.points = core::DataArray::from(points, 3);
+  return c;
+}
+
+// Quads in the plane z = 0.5 facing the camera (node particles: the slab of method.md §5).
+TEST_F(Stability, SurfaceCellsOnly) {
+  const int n = 16;
+  Case c = plane_lattice(n);
   for (int j = 0; j < n; ++j) {
     for (int i = 0; i < n; ++i) {
       const std::int64_t a = i + (n + 1) * j;
@@ -321,13 +327,8 @@ TEST_F(Stability, SurfaceCellsOnly) {
 
 // Lines only: a grid of segments along x.
 TEST_F(Stability, LineCellsOnly) {
-  Case c;
   const int n = 8;
-  std::vector<double> points;
-  for (int j = 0; j <= n; ++j) {
-    for (int i = 0; i <= n; ++i) points.insert(points.end(), {i / double(n), j / double(n), 0.5});
-  }
-  c.mesh.points = core::DataArray::from(points, 3);
+  Case c = plane_lattice(n);
   for (int j = 0; j <= n; ++j) {
     for (int i = 0; i < n; ++i) {
       const std::int64_t a = i + (n + 1) * j;

@@ -48,6 +48,13 @@ double BatchStatistics::estimated_rmse() const {
   return values == 0 ? 0.0 : std::sqrt(total / static_cast<double>(values));
 }
 
+int auto_subpixel_level(bool cell) { return cell ? 2 : 1; }
+
+AutoChoice auto_choice(double target_rmse) {
+  const bool cell = target_rmse < kNodeAutoRmse;
+  return {cell, auto_subpixel_level(cell)};
+}
+
 Result<ErrorOutcome> render_to_error(const std::function<Result<Image>(int, int)>& render, const ErrorTarget& target) {
   if (!(target.rmse > 0.0)) return error(Code::invalid_argument, cat("the requested error must be positive, got ", target.rmse));
   if (target.batch_repetitions < 1 || target.min_batches < 2 || target.max_repetitions < target.batch_repetitions * target.min_batches) {

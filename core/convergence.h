@@ -47,6 +47,20 @@ struct ErrorOutcome {
   std::vector<double> estimates;  // after each batch from the second on
 };
 
+// What pbvr render --auto renders with, from the sweep (README "Speed against accuracy"): node
+// particles (dual density) at L = 1 when the target RMSE is at least kNodeAutoRmse, above their
+// bias floor (~43 dB) on the benchmark scenes; below it cell particles (uniform), at L = 2, where
+// they reach the same error 10-25 % sooner than at L = 1 (their count pass is a fixed cost per
+// image, and the same particles cover finer samples less noisily).
+inline constexpr double kNodeAutoRmse = 0.01;
+struct AutoChoice {
+  bool cell = false;
+  int subpixel_level = 1;
+};
+AutoChoice auto_choice(double target_rmse);
+// The L of that choice for a mode (for --auto with the mode given).
+int auto_subpixel_level(bool cell);
+
 // Calls render(first_repetition, count) for batches of target.batch_repetitions until the
 // estimated RMSE reaches target.rmse (after at least min_batches) or max_repetitions are done.
 Result<ErrorOutcome> render_to_error(const std::function<Result<Image>(int first_repetition, int count)>& render,

@@ -14,12 +14,13 @@
 
 namespace pbvr::bench {
 
-std::optional<Args> parse_args(int argc, char** argv, const std::string& usage) {
+std::optional<Args> parse_args(int argc, char** argv, const std::string& usage, std::initializer_list<const char*> extra) {
   Args args;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--force") args.force = true;
     else if (a == "--quick") args.quick = true;
+    else if (std::find(extra.begin(), extra.end(), a) != extra.end()) args.flags.insert(a);
     else if (a.size() > 1 && a[0] == '-') {
       std::cerr << "unknown option " << a << "\nusage: " << usage << "\n";
       return std::nullopt;

@@ -5,7 +5,9 @@
 #include <cstdlib>
 #include <functional>
 #include <iostream>
+#include <initializer_list>
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -39,8 +41,9 @@ core::Mesh benchmark_box(int cells_per_side = 40);
 struct Args {
   std::string out = "-";
   bool force = false, quick = false;
+  std::set<std::string> flags;  // of the benchmark's own flags (`extra`), those given
 };
-std::optional<Args> parse_args(int argc, char** argv, const std::string& usage);
+std::optional<Args> parse_args(int argc, char** argv, const std::string& usage, std::initializer_list<const char*> extra = {});
 
 // A result the benchmark cannot go on without: its value, or `what` and the error on stderr and
 // exit status 1 (benchmarks are tools run by hand, not library code).

@@ -5,7 +5,7 @@
 // Then --auto (core/convergence.h) at four targets per scene: what it chose, its time, its
 // estimate and the true error. Writes CSV rows (one per image) and a JSON report; the chart is
 // docs/bench/plot_sweep.py.
-//   pbvr_bench_sweep OUT_PREFIX [--force] [--quick]   (OUT_PREFIX.csv, OUT_PREFIX.json)
+//   pbvr_bench_sweep OUT_PREFIX [--force] [--quick] [--auto-only]   (OUT_PREFIX.csv, OUT_PREFIX.json)
 // Times: the median of up to 3 runs after a warm-up per mode and scene; a configuration whose
 // first run takes over 2 s is run once more only (the sweep stays under ~20 minutes on 2 cores).
 #include <chrono>
@@ -64,7 +64,7 @@ Scene load(const std::string& name, core::Mesh mesh, const std::string& field, i
 }  // namespace
 
 int main(int argc, char** argv) {
-  const auto args = bench::parse_args(argc, argv, "pbvr_bench_sweep OUT_PREFIX [--force] [--quick]");
+  const auto args = bench::parse_args(argc, argv, "pbvr_bench_sweep OUT_PREFIX [--force] [--quick] [--auto-only]", {"--auto-only"});
   if (!args) return 2;
   if (args->out == "-") {
     std::cerr << "usage: pbvr_bench_sweep OUT_PREFIX [--force] [--quick]\n";
@@ -72,6 +72,8 @@ int main(int argc, char** argv) {
   }
   const std::string& prefix = args->out;
   const bool quick = args->quick, force = args->force;
+  // --auto-only: only the --auto part (the sweep takes ~25 minutes); writes OUT_PREFIX.json only.
+  const bool auto_only = args->flags.count("--auto-only") != 0;
   const int pixels = quick ? 128 : 512;
   const std::vector<int> reps = quick ? std::vector<int>{1, 4} : std::vector<int>{1, 4, 16, 64, 256};
   const std::vector<int> levels = quick ? std::vector<int>{1, 2} : std::vector<int>{1, 2, 3};
@@ -127,6 +129,7 @@ int main(int argc, char** argv) {
     }
 
     for (const auto& [mode, render] : modes) {
+      if (auto_only) break;
       vk::RenderOptions o;
       o.dt = scene.dt;
       o.repetitions = 1;
@@ -152,10 +155,10 @@ int main(int argc, char** argv) {
       }
     }
 
-    // --auto at four targets: the CLI's choice of mode (node when the target is at or above
-    // 0.01, else cell uniform), L = 1, batches of 4.
+    // --auto at four targets: the CLI's choice (core::auto_choice), batches of 4.
     for (const double target_rmse : {0.02, 0.01, 0.005, 0.0025}) {
-      const auto& [mode, render] = modes[target_rmse >= 0.01 ? 1 : 2];
+      const core::AutoChoice choice = core::auto_choice(target_rmse);
+      const auto& [mode, render] = modes[choice.cell ? 2 : 1];
       core::ErrorTarget target;
       target.rmse = target_rmse;
       target.max_repetitions = 1024;
@@ -166,21 +169,23 @@ int main(int argc, char** argv) {
                                       o.dt = scene.dt;
                                       o.first_repetition = first;
                                       o.repetitions = count;
+                                      o.subpixel_level = choice.subpixel_level;
                                       return render(o);
                                     },
                                     target),
                                 "auto");
       const double seconds = since(started);
       const double true_rmse = must(core::compare_rgb(outcome.image, reference), "compare").rmse;
-      std::cerr << "  --auto " << target_rmse << ": " << mode << ", R=" << outcome.repetitions << ", " << seconds << " s, estimate "
+      std::cerr << "  --auto " << target_rmse << ": " << mode << ", L=" << choice.subpixel_level << ", R=" << outcome.repetitions << ", " << seconds << " s, estimate "
                 << outcome.estimated_rmse << ", true " << true_rmse << "\n";
-      scene_report["auto"].push_back({{"target_rmse", target_rmse}, {"mode", mode}, {"repetitions", outcome.repetitions},
+      scene_report["auto"].push_back({{"target_rmse", target_rmse}, {"mode", mode}, {"L", choice.subpixel_level},
+                                      {"repetitions", outcome.repetitions},
                                       {"seconds", seconds}, {"estimated_rmse", outcome.estimated_rmse}, {"true_rmse", true_rmse},
                                       {"reached", outcome.reached}});
     }
     report["scenes"].push_back(scene_report);
   }
-  if (auto s = core::io::write_file_atomically(prefix + ".csv", csv, force); !s.ok()) {
+  if (auto s = auto_only ? core::Status::success() : core::io::write_file_atomically(prefix + ".csv", csv, force); !s.ok()) {
     std::cerr << "pbvr_bench_sweep: " << s.message << "\n";
     return 1;
   }

@@ -88,7 +88,6 @@ core::Result<RankMesh> rank_mesh(const core::Mesh& mesh, core::ScalarField scala
 }  // namespace
 
 // --auto ERROR: an RMSE over linear RGB ("0.005") or a PSNR ("46dB").
-constexpr double kNodeAutoRmse = 0.01;        // 40 dB: node particles' floor is ~43 dB on the bench scenes
 constexpr int kAutoMaxRepetitions = 1024;     // without --repetitions
 
 core::Result<std::optional<double>> auto_error(const Args& args) {
@@ -128,10 +127,9 @@ int run_render(std::span<char* const> argv) {
   if (!auto_target.ok()) return fail(auto_target.status().message);
   // The batches' stopping rule would need the ranks to agree after every batch.
   if (*auto_target && ranks.size() > 1) return fail("--auto is not available in a distributed render (mpirun) yet");
-  // --auto without --mode: node particles when their bias floor (~43 dB, README) is below the
-  // target, else the unbiased cell particles.
-  const std::string mode = *auto_target && !args->has("mode") ? (**auto_target >= kNodeAutoRmse ? "node" : "cell")
-                                                              : (choice->cell ? "cell" : "node");
+  // --auto picks the mode (unless --mode) and L (unless --subpixel): core::auto_choice.
+  const bool cell_mode = *auto_target && !args->has("mode") ? core::auto_choice(**auto_target).cell : choice->cell;
+  const std::string mode = cell_mode ? "cell" : "node";
   vk::CellSettings* cell_settings = &choice->cells;
   const std::string density_name = args->get("density").value_or("dual");
   if (density_name != "claim" && density_name != "dual") return fail(core::cat("--density: '", density_name, "' is neither claim nor dual"));
@@ -140,6 +138,7 @@ int run_render(std::span<char* const> argv) {
   auto parsed = render_options(*args);
   if (!parsed.ok()) return fail(parsed.status().message);
   vk::RenderOptions render = std::move(parsed).value();
+  if (*auto_target && !args->has("subpixel")) render.subpixel_level = core::auto_subpixel_level(cell_mode);
   render.shading = args->has("shading");
   render.background = options->background;
 

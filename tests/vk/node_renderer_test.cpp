@@ -241,8 +241,9 @@ TEST_F(NodeRenderer, BatchesAverageToTheImageAndEstimateItsNoise) {
   EXPECT_NEAR(out->estimated_rmse / noise, 1.0, 0.3) << "R = " << out->repetitions;
 }
 
-// pbvr render --auto: node particles for a loose target, cell particles for a tight one, each
-// stopping once its noise estimate reaches the target (the report says what it chose).
+// pbvr render --auto: node particles at L = 1 for a loose target, cell particles at L = 2 for a
+// tight one, each stopping once its noise estimate reaches the target (the report says what it
+// chose).
 TEST_F(NodeRenderer, CliAutoChoosesTheModeAndStopsAtTheTarget) {
   test::TempDir dir;
   const std::string base = std::string(PBVR_CLI) + " render " + test::data_file("vtk/tetraMesh.vtk").string() + " --size 64x64 -o " +
@@ -256,6 +257,7 @@ TEST_F(NodeRenderer, CliAutoChoosesTheModeAndStopsAtTheTarget) {
     EXPECT_TRUE(a["reached"].get<bool>());
     EXPECT_LE(a["estimated_rmse"].get<double>(), a["target_rmse"].get<double>());
     EXPECT_GE(a["repetitions"].get<int>(), 16);
+    EXPECT_EQ(report["options"]["subpixel"], std::string(mode) == "cell" ? 2 : 1);  // core::auto_choice's L
   }
 }
 

@@ -50,8 +50,8 @@ struct ErrorOutcome {
 // What pbvr render --auto renders with, from the sweep (README "Speed against accuracy"): node
 // particles (dual density) at L = 1 when the target RMSE is at least kNodeAutoRmse, above their
 // bias floor (~43 dB) on the benchmark scenes; below it cell particles (uniform), at L = 2, where
-// they reach the same error 10-25 % sooner than at L = 1 (their count pass is a fixed cost per
-// image, and the same particles cover finer samples less noisily).
+// they reach a given error sooner than at L = 1 (up to 25 % lower error at equal time: their
+// count pass is a fixed cost per image, and the same particles cover finer samples less noisily).
 inline constexpr double kNodeAutoRmse = 0.01;
 struct AutoChoice {
   bool cell = false;

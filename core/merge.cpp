@@ -77,12 +77,19 @@ NodeMap find_coincident_nodes(const MeshView& mesh, double tolerance) {
   return map;
 }
 
-Result<MergeResult> merge_coincident_nodes(const MeshView& mesh, double tolerance) {
+namespace {
+
+Status check_tolerance(double tolerance) {
   if (!(tolerance >= 0.0) || !std::isfinite(tolerance)) {
     return error(Code::invalid_argument, cat("merge tolerance must be finite and >= 0, got ", tolerance));
   }
-  const NodeMap map = find_coincident_nodes(mesh, tolerance);
+  return Status::success();
+}
+
+MergeResult merge_with(const MeshView& mesh, double tolerance, NodeMap found) {
   MergeResult out;
+  out.map = std::move(found);
+  const NodeMap& map = out.map;
   out.tolerance = tolerance;
   out.merged_nodes = mesh.node_count - map.unique_count;
   out.mesh = to_mesh(mesh);  // cells, cell fields, ghosts and source ids carry over unchanged
@@ -119,6 +126,20 @@ Result<MergeResult> merge_coincident_nodes(const MeshView& mesh, double toleranc
     field.data = std::move(merged);
   }
   return out;
+}
+
+}  // namespace
+
+Result<MergeResult> merge_coincident_nodes(const MeshView& mesh, double tolerance) {
+  PBVR_TRY(check_tolerance(tolerance));
+  return merge_with(mesh, tolerance, find_coincident_nodes(mesh, tolerance));
+}
+
+Result<std::optional<MergeResult>> merge_if_coincident(const MeshView& mesh, double tolerance) {
+  PBVR_TRY(check_tolerance(tolerance));
+  NodeMap map = find_coincident_nodes(mesh, tolerance);
+  if (map.unique_count == mesh.node_count) return std::optional<MergeResult>{};
+  return std::optional<MergeResult>(merge_with(mesh, tolerance, std::move(map)));
 }
 
 }  // namespace pbvr::core

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -36,10 +37,15 @@ struct MergeResult {
   // Node fields whose values differ between merged copies (a discontinuous field): merged
   // nodes take the mean of their copies.
   std::vector<FieldDiscrepancy> discrepancies;
+  NodeMap map;  // each old node's merged node
 };
 
 // A new mesh with coincident nodes merged; cells keep their order and cell fields. Cells whose
 // nodes collapse become zero-volume cells (validate() counts them).
 Result<MergeResult> merge_coincident_nodes(const MeshView& mesh, double tolerance);
+
+// The same when some nodes coincide, nothing when none do: one search, for the callers that
+// merge only when needed (node particles need shared nodes).
+Result<std::optional<MergeResult>> merge_if_coincident(const MeshView& mesh, double tolerance);
 
 }  // namespace pbvr::core

@@ -345,14 +345,12 @@ core::Status Adaptor::setup_topology(const StepInput& step, const core::ScalarFi
 core::Status Adaptor::setup_node_particles(core::MeshView geometry, const core::ScalarField& scalar) {
   // Node particles need shared nodes; solvers that store each element with its own nodes (MFEM's
   // discontinuous output, for one) get theirs merged, as pbvr render does.
-  const double tolerance = core::default_merge_tolerance(geometry);
-  core::NodeMap map = core::find_coincident_nodes(geometry, tolerance);
-  std::optional<core::MergeResult> merged;
+  PBVR_ASSIGN_OR_RETURN(std::optional<core::MergeResult> merged,
+                        core::merge_if_coincident(geometry, core::default_merge_tolerance(geometry)));
   merge_map_.reset();
-  if (map.unique_count < geometry.node_count) {
-    PBVR_ASSIGN_OR_RETURN(merged, core::merge_coincident_nodes(geometry, tolerance));
+  if (merged) {
     geometry = merged->mesh.view();
-    merge_map_ = std::move(map);
+    merge_map_ = std::move(merged->map);
   }
   const core::ScalarField& node_scalar = merge_map_ ? merged_scalar(scalar, *merge_map_) : scalar;
   auto particles = core::build_node_particles(geometry, node_scalar, core::NodeVolume::dual, false);

@@ -69,9 +69,8 @@ using bench::must;
 
 nlohmann::json run_scene(vk::Device& device, const std::string& name, core::Mesh mesh, const std::string& field, bool quick) {
   std::cerr << name << ":\n";
-  const double tolerance = core::default_merge_tolerance(mesh.view());
-  if (core::find_coincident_nodes(mesh.view(), tolerance).unique_count < mesh.node_count()) {
-    mesh = must(core::merge_coincident_nodes(mesh.view(), tolerance), "merge").mesh;
+  if (auto merged = must(core::merge_if_coincident(mesh.view(), core::default_merge_tolerance(mesh.view())), "merge")) {
+    mesh = std::move(merged->mesh);
   }
   const core::MeshView view = mesh.view();
   const core::ScalarField scalar = must(core::select_scalar(view, {field, core::FieldSelector::kMagnitude}), "field");

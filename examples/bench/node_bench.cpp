@@ -27,17 +27,16 @@ double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::
 
 nlohmann::json run_scene(vk::Device& device, const std::string& name, core::Mesh mesh, const std::string& field, bool quick) {
   std::cerr << name << ":\n";
-  {
-    const core::NodeMap map = core::find_coincident_nodes(mesh.view(), core::default_merge_tolerance(mesh.view()));
-    if (map.unique_count < mesh.node_count()) mesh = std::move(core::merge_coincident_nodes(mesh.view(), core::default_merge_tolerance(mesh.view()))->mesh);
+  if (auto merged = bench::must(core::merge_if_coincident(mesh.view(), core::default_merge_tolerance(mesh.view())), "merge")) {
+    mesh = std::move(merged->mesh);
   }
   const core::MeshView view = mesh.view();
   const core::ScalarField scalar = *core::select_scalar(view, {field, core::FieldSelector::kMagnitude});
   const core::TransferFunction tf_a = core::builtin_preset("viridis")->rescaled(scalar.min, scalar.max);
-  // The TF change: another colour map and a steeper opacity ramp (alpha^2).
+  // The TF change: another colour map with the same opacity ramp (a node-mode TF change costs the
+  // same whatever the opacity: a table upload and a projection).
   core::TransferFunction tf_b = core::builtin_preset("cool to warm")->rescaled(scalar.min, scalar.max);
   tf_b.opacity = tf_a.opacity;
-  for (auto& p : tf_b.opacity) p.alpha *= p.alpha;
   const core::Camera camera = core::default_camera(core::bounds(view), 512, 512);
   const double dt = core::mean_edge_length(view);
   nlohmann::json out = {{"scene", name}, {"cells", mesh.cell_count()}, {"nodes", mesh.node_count()}, {"size", "512x512"}};

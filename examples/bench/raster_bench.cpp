@@ -597,11 +597,8 @@ struct Scene {
 };
 
 core::Result<Scene> prepare_scene(std::string name, core::Mesh mesh, const std::string& field, int size) {
-  const double tolerance = core::default_merge_tolerance(mesh.view());
-  if (core::find_coincident_nodes(mesh.view(), tolerance).unique_count < mesh.node_count()) {
-    PBVR_ASSIGN_OR_RETURN(auto merged, core::merge_coincident_nodes(mesh.view(), tolerance));
-    mesh = std::move(merged.mesh);
-  }
+  PBVR_ASSIGN_OR_RETURN(auto merged, core::merge_if_coincident(mesh.view(), core::default_merge_tolerance(mesh.view())));
+  if (merged) mesh = std::move(merged->mesh);
   const core::MeshView view = mesh.view();
   PBVR_ASSIGN_OR_RETURN(const core::ScalarField scalar, core::select_scalar(view, {field, core::FieldSelector::kMagnitude}));
   PBVR_ASSIGN_OR_RETURN(const core::TransferFunction tf, core::builtin_preset("viridis"));

@@ -49,9 +49,8 @@ struct Scene {
 Scene load(const std::string& name, core::Mesh mesh, const std::string& field, int pixels) {
   Scene s;
   s.name = name;
-  const double tolerance = core::default_merge_tolerance(mesh.view());
-  if (core::find_coincident_nodes(mesh.view(), tolerance).unique_count < mesh.node_count()) {
-    mesh = must(core::merge_coincident_nodes(mesh.view(), tolerance), "merge").mesh;
+  if (auto merged = must(core::merge_if_coincident(mesh.view(), core::default_merge_tolerance(mesh.view())), "merge")) {
+    mesh = std::move(merged->mesh);
   }
   s.mesh = std::move(mesh);
   s.scalar = must(core::select_scalar(s.mesh.view(), {field, core::FieldSelector::kMagnitude}), "field");

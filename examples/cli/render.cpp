@@ -181,14 +181,14 @@ int run_render(std::span<char* const> argv) {
     const auto setup_started = Clock::now();
     core::ScalarField scalar = std::move(scene->scalar);
     if (mode == "node" && merge != "off") {
-      const double tolerance = core::default_merge_tolerance(mesh.view());
-      const core::NodeMap map = core::find_coincident_nodes(mesh.view(), tolerance);
-      if (merge == "on" || map.unique_count < mesh.node_count()) {
-        PBVR_ASSIGN_OR_RETURN(core::MergeResult merged, core::merge_coincident_nodes(mesh.view(), tolerance));
+      // "on" and "auto" differ only when nothing coincides: both then keep the mesh as it is.
+      PBVR_ASSIGN_OR_RETURN(std::optional<core::MergeResult> merged,
+                            core::merge_if_coincident(mesh.view(), core::default_merge_tolerance(mesh.view())));
+      if (merged) {
         if (ranks.root()) {
-          std::cerr << "pbvr: merged " << merged.merged_nodes << " coincident nodes (node particles need shared nodes; --merge-nodes off keeps them)\n";
+          std::cerr << "pbvr: merged " << merged->merged_nodes << " coincident nodes (node particles need shared nodes; --merge-nodes off keeps them)\n";
         }
-        mesh = std::move(merged.mesh);
+        mesh = std::move(merged->mesh);
         PBVR_ASSIGN_OR_RETURN(scalar, core::select_scalar(mesh.view(), scene->field));
       }
     }

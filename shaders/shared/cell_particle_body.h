@@ -97,24 +97,10 @@ PBVR_SHARED pbvr_real cell_jacobian(CellNodes c, pbvr_vec3 pc) {
 PBVR_SHARED pbvr_vec3 parametric_proposal(int type, pbvr_real u0, pbvr_real u1, pbvr_real u2) {
   const pbvr_real one = pbvr_real(1.0);
   if (type == kTetra || type == kWedge) {
-    pbvr_real a = u0;
-    pbvr_real b = u1;
-    pbvr_real c = type == kTetra ? u2 : one;
-    if (a > b) {
-      pbvr_real t = a;
-      a = b;
-      b = t;
-    }
-    if (b > c) {
-      pbvr_real t = b;
-      b = c;
-      c = t;
-    }
-    if (a > b) {
-      pbvr_real t = a;
-      a = b;
-      b = t;
-    }
+    pbvr_vec3 s = sorted_uniforms(u0, u1, type == kTetra ? u2 : one);
+    pbvr_real a = s.x;
+    pbvr_real b = s.y;
+    pbvr_real c = s.z;
     if (type == kTetra) return pbvr_vec3(b - a, c - b, one - c);
     return pbvr_vec3(b - a, one - b, u2);
   }

@@ -133,6 +133,27 @@ PBVR_SHARED ShapeDerivatives shape_derivatives(int type, pbvr_vec3 pc) {
 // (1 - t)^3 of the whole (sections scale as (1 - t)^2), so t* = 1 - 5^(-1/3).
 PBVR_CONST pbvr_real kPyramidApexSplit = pbvr_real(0.41519840526);
 
+// (a, b, c) in ascending order: their spacings a, b - a, c - b, 1 - c (c = 1: three) are uniform
+// barycentric coordinates (Devroye 1986, V.2). Three compare-and-swaps, no array.
+PBVR_SHARED pbvr_vec3 sorted_uniforms(pbvr_real a, pbvr_real b, pbvr_real c) {
+  if (a > b) {
+    pbvr_real t = a;
+    a = b;
+    b = t;
+  }
+  if (b > c) {
+    pbvr_real t = b;
+    b = c;
+    c = t;
+  }
+  if (a > b) {
+    pbvr_real t = a;
+    a = b;
+    b = t;
+  }
+  return pbvr_vec3(a, b, c);
+}
+
 // A point uniform (in parametric space; in volume for affine cells) in the share of the cell
 // that belongs to its node `corner` (method.md §3, dual volume V_E / k_E): the corner's
 // barycentric-max region in simplices, its quadrant/octant in quads and hexahedra, the product of
@@ -145,24 +166,10 @@ PBVR_SHARED pbvr_vec3 corner_sample(int type, int corner, pbvr_real u0, pbvr_rea
   if (type == kTetra || type == kTriangle || type == kWedge) {
     // Uniform barycentric coordinates as the spacings of sorted uniforms (Devroye 1986, V.2),
     // the largest moved to the corner.
-    pbvr_real a = u0;
-    pbvr_real b = u1;
-    pbvr_real c = type == kTetra ? u2 : one;
-    if (a > b) {
-      pbvr_real t = a;
-      a = b;
-      b = t;
-    }
-    if (b > c) {
-      pbvr_real t = b;
-      b = c;
-      c = t;
-    }
-    if (a > b) {
-      pbvr_real t = a;
-      a = b;
-      b = t;
-    }
+    pbvr_vec3 s = sorted_uniforms(u0, u1, type == kTetra ? u2 : one);
+    pbvr_real a = s.x;
+    pbvr_real b = s.y;
+    pbvr_real c = s.z;
     // Plain variables and selects, not an indexed array: dynamically indexed local arrays
     // are spilled to memory by CPU Vulkan implementations.
     pbvr_real l0 = a;

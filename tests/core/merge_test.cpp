@@ -69,6 +69,23 @@ TEST(Merge, ToleranceDecides) {
   EXPECT_FALSE(merge_coincident_nodes(m.view(), NAN).ok());
 }
 
+// merge_if_coincident: nothing when no node coincides; else what merge_coincident_nodes gives,
+// with the map that sends the second cell's x = 1 face to the first cell's nodes.
+TEST(Merge, OnlyWhenNeeded) {
+  const Mesh apart = unshared_hexes(1e-7);
+  auto none = merge_if_coincident(apart.view(), 1e-8);
+  ASSERT_TRUE(none.ok());
+  EXPECT_FALSE(none->has_value());
+  const Mesh touching = unshared_hexes(0.0);
+  auto some = merge_if_coincident(touching.view(), 1e-9);
+  ASSERT_TRUE(some.ok() && some->has_value());
+  const MergeResult& merged = **some;
+  EXPECT_EQ(merged.mesh.connectivity, merge_coincident_nodes(touching.view(), 1e-9)->mesh.connectivity);
+  EXPECT_EQ(merged.map.unique_count, 12);
+  EXPECT_EQ(merged.map.new_id[8], 1);
+  EXPECT_FALSE(merge_if_coincident(touching.view(), -1.0).ok());
+}
+
 TEST(Merge, MfemOutputBecomesConforming) {
   auto loaded = io::read_mesh(test::data_file("mfem/tinyzoo/Cycle000010/data.pvtu"));
   ASSERT_TRUE(loaded.ok()) << loaded.status().message;

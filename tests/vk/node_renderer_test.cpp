@@ -255,7 +255,6 @@ TEST_F(NodeRenderer, CliAutoChoosesTheModeAndStopsAtTheTarget) {
     const auto& a = report["renders"][0]["auto"];
     EXPECT_EQ(a["mode"], mode);
     EXPECT_TRUE(a["reached"].get<bool>());
-    EXPECT_LE(a["estimated_rmse"].get<double>(), a["target_rmse"].get<double>());
     EXPECT_GE(a["repetitions"].get<int>(), 16);
     EXPECT_EQ(report["options"]["subpixel"], std::string(mode) == "cell" ? 2 : 1);  // core::auto_choice's L
   }

@@ -2,11 +2,13 @@
 
 #include <array>
 #include <cmath>
+#include <limits>
 
 #include <glm/geometric.hpp>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_reduce.h>
+#include <tbb/parallel_sort.h>
 
 namespace pbvr::core {
 
@@ -161,6 +163,39 @@ Bounds bounds(const MeshView& mesh) {
   Bounds b;
   for (std::int64_t i = 0; i < mesh.node_count; ++i) b.extend(mesh.point(i));
   return b;
+}
+
+namespace {
+
+// The 10 low bits of v spread to every third bit.
+std::uint64_t spread_bits(std::uint64_t v) {
+  v &= 0x3FF;
+  v = (v | v << 16) & 0x030000FF;
+  v = (v | v << 8) & 0x0300F00F;
+  v = (v | v << 4) & 0x030C30C3;
+  v = (v | v << 2) & 0x09249249;
+  return v;
+}
+
+}  // namespace
+
+std::vector<std::uint32_t> morton_order(std::int64_t count, const Bounds& box,
+                                        const std::function<glm::dvec3(std::int64_t)>& point) {
+  // Key: the 30-bit code above the index, so one sort of integers orders by code, then index.
+  std::vector<std::uint64_t> keys(static_cast<std::size_t>(count));
+  const dvec3 extent = glm::max(box.hi - box.lo, dvec3(std::numeric_limits<double>::min()));
+  tbb::parallel_for(tbb::blocked_range<std::int64_t>(0, count, 4096), [&](const auto& range) {
+    for (std::int64_t i = range.begin(); i != range.end(); ++i) {
+      const dvec3 q = glm::clamp((point(i) - box.lo) / extent * 1024.0, dvec3(0.0), dvec3(1023.0));
+      const std::uint64_t code = spread_bits(static_cast<std::uint64_t>(q.x)) | spread_bits(static_cast<std::uint64_t>(q.y)) << 1 |
+                                 spread_bits(static_cast<std::uint64_t>(q.z)) << 2;
+      keys[static_cast<std::size_t>(i)] = code << 32 | static_cast<std::uint64_t>(i);
+    }
+  });
+  tbb::parallel_sort(keys.begin(), keys.end());
+  std::vector<std::uint32_t> order(keys.size());
+  for (std::size_t j = 0; j < keys.size(); ++j) order[j] = static_cast<std::uint32_t>(keys[j]);
+  return order;
 }
 
 double mean_edge_length(const MeshView& mesh) {

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <span>
 #include <vector>
 
@@ -62,5 +63,12 @@ Bounds bounds(const MeshView& mesh);
 // Mean length of the cells' edges, each cell counting its own edges (an edge shared by k cells
 // counts k times, which weights it by how much volume it bounds).
 double mean_edge_length(const MeshView& mesh);
+
+// The indices 0..count-1 sorted along a Morton (Z-order) curve of point(i), quantised to 2^10
+// cells per axis of `box`; ties keep index order. Points near each other come near each other in
+// the order, in every direction, so a pass that walks it draws neighbours on screen one after
+// another whatever the view.
+std::vector<std::uint32_t> morton_order(std::int64_t count, const Bounds& box,
+                                        const std::function<glm::dvec3(std::int64_t)>& point);
 
 }  // namespace pbvr::core

@@ -1,17 +1,24 @@
-// The GPU records of shaders/shared/records.h in C++, layout pinned (std430, 4-byte scalars).
+// The GPU records of shaders/shared/records.h in C++, layouts pinned.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
+
+#include <glm/vec3.hpp>
 
 namespace pbvr::gpu {
 
 using uint = std::uint32_t;
+using vec3 = glm::vec3;
 #include "shaders/shared/records.h"
 
 static_assert(sizeof(NodeRecord) == 32);
 static_assert(sizeof(CornerRecord) == 12);
 static_assert(sizeof(CellRecord) == 8);
 static_assert(sizeof(RenderParams) == 40 * 4);
+// std140: a vec3 at a multiple of 16 bytes.
+static_assert(sizeof(vec3) == 12 && offsetof(RenderParams, forward) == 16 && offsetof(RenderParams, right) == 32 &&
+              offsetof(RenderParams, up) == 48 && offsetof(RenderParams, background) == 128);
 static_assert(sizeof(CellParticleRecord) == 24);
 static_assert(sizeof(CellCount) == 16);
 static_assert(sizeof(PassConstants) == 20);

@@ -44,7 +44,7 @@ void build_alias_table(std::span<const double> weights, std::span<gpu::CornerRec
     const std::uint32_t s = small.back(), l = large.back();
     small.pop_back();
     entries[s].probability = static_cast<float>(scaled[s]);
-    entries[s].alias = l;
+    entries[s].alias_cell_corner = entries[l].cell_corner;
     scaled[l] -= 1.0 - scaled[s];
     if (scaled[l] < 1.0) {
       large.pop_back();
@@ -52,8 +52,8 @@ void build_alias_table(std::span<const double> weights, std::span<gpu::CornerRec
     }
   }
   // What remains has probability 1 (up to round-off).
-  for (std::uint32_t j : large) entries[j] = {entries[j].cell_corner, 1.0f, j};
-  for (std::uint32_t j : small) entries[j] = {entries[j].cell_corner, 1.0f, j};
+  for (std::uint32_t j : large) entries[j] = {entries[j].cell_corner, 1.0f, entries[j].cell_corner};
+  for (std::uint32_t j : small) entries[j] = {entries[j].cell_corner, 1.0f, entries[j].cell_corner};
 }
 
 Status set_node_scalars(NodeParticles& particles, const ScalarField& scalar) {
@@ -186,6 +186,7 @@ Result<NodeParticles> build_node_particles(const MeshView& mesh, const ScalarFie
     build_alias_table(std::span(weights).subspan(r.corner_begin, r.corner_count),
                       std::span(out.corners).subspan(r.corner_begin, r.corner_count));
   }
+  out.order = morton_order(mesh.node_count, core::bounds(mesh), [&](std::int64_t i) { return mesh.point(i); });
   PBVR_TRY(set_node_scalars(out, scalar));
   if (gradients) {
     // Volume-weighted mean of the gradients of the node's cells, normalised (for shading only).

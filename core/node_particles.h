@@ -35,6 +35,11 @@ struct NodeParticles {
   // Per node, the key of its particle's random stream: its index, or in a part of a distributed
   // mesh its global id (set_part_ownership), so each rank draws the particle one rank would.
   std::vector<std::uint32_t> keys;
+  // Every node once, in the order the splat pass visits them: along a Morton curve of their
+  // positions (core::morton_order), so a SIMD group and the groups after it draw particles near
+  // each other on screen and the sample buffers they hit stay in cache. The order changes no image:
+  // each particle is a function of its node's key, and the depth test of the order they land in.
+  std::vector<std::uint32_t> order;
   std::int64_t without_particle = 0;  // includes the nodes another rank draws (not_owned)
   std::int64_t nonfinite_scalar = 0;
   std::int64_t not_owned = 0;

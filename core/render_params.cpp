@@ -5,21 +5,13 @@
 
 namespace pbvr::core {
 
-namespace {
-void set3(float* out, const glm::dvec3& v) {
-  out[0] = static_cast<float>(v.x);
-  out[1] = static_cast<float>(v.y);
-  out[2] = static_cast<float>(v.z);
-}
-}  // namespace
-
 gpu::RenderParams render_params(const Camera& camera, const TransferTable& table, const ParticleSettings& s,
                                 std::uint64_t node_count, std::uint32_t reps_per_pass) {
   gpu::RenderParams p{};
-  set3(p.eye, camera.eye);
-  set3(p.forward, camera.forward());
-  set3(p.right, camera.right());
-  set3(p.up, camera.true_up());
+  p.eye = glm::vec3(camera.eye);
+  p.forward = glm::vec3(camera.forward());
+  p.right = glm::vec3(camera.right());
+  p.up = glm::vec3(camera.true_up());
   p.tan_half_fovy = static_cast<float>(std::tan(0.5 * camera.fovy_degrees * 3.14159265358979323846 / 180.0));
   p.half_height = static_cast<float>(0.5 * camera.ortho_height);
   p.aspect = static_cast<float>(static_cast<double>(camera.width) / camera.height);
@@ -42,7 +34,7 @@ gpu::RenderParams render_params(const Camera& camera, const TransferTable& table
   p.node_count = static_cast<std::uint32_t>(node_count);
   p.reps_per_pass = reps_per_pass;
   p.shading = s.shading ? 1u : 0u;
-  set3(p.background, s.background);
+  p.background = glm::vec3(s.background);
   p.sample_count = p.width * p.subpixel * p.height * p.subpixel;
   return p;
 }

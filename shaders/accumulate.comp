@@ -12,7 +12,7 @@
 #include "method.glsl"
 
 layout(local_size_x = PBVR_WORKGROUP_SIZE) in;
-layout(std430, binding = 0) readonly buffer Params { RenderParams params; };
+#include "params.glsl"
 layout(std430, binding = 1) readonly buffer Table { vec4 tf[]; };
 layout(std430, binding = 2) readonly buffer Samples { uint64_t samples[]; };
 // Per pixel: (sum of colours, number of hits) and (sum of hit depths, 0, 0, 0).

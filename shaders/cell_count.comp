@@ -8,7 +8,7 @@
 #include "method.glsl"
 
 layout(local_size_x = PBVR_WORKGROUP_SIZE) in;
-layout(std430, binding = 0) readonly buffer Params { RenderParams params; };
+#include "params.glsl"
 layout(std430, binding = 1) readonly buffer Table { vec4 tf[]; };
 layout(std430, binding = 2) readonly buffer Nodes { NodeRecord nodes[]; };
 layout(std430, binding = 3) readonly buffer Cells { CellParticleRecord cells[]; };

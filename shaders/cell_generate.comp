@@ -13,7 +13,7 @@
 #include "method.glsl"
 
 layout(local_size_x = PBVR_WORKGROUP_SIZE) in;
-layout(std430, binding = 0) readonly buffer Params { RenderParams params; };
+#include "params.glsl"
 layout(std430, binding = 1) readonly buffer Table { vec4 tf[]; };
 layout(std430, binding = 2) readonly buffer Nodes { NodeRecord nodes[]; };
 layout(std430, binding = 3) readonly buffer Cells { CellParticleRecord cells[]; };
@@ -65,4 +65,5 @@ void main() {
   CellParticleRecord rec = cells[cell];
   CellParticle p = cell_particle(load_cell(rec), rec, counts[cell], keys[cell], pass.repetition_base, index);
   splat(p.center, params.cell_radius, pack_color(tf_lookup(p.scalar).rgb), pass.sample_buffer, splat_inline_side(1u));
+  flush_splat_counts();
 }

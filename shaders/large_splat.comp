@@ -12,13 +12,14 @@
 #include "method.glsl"
 
 layout(local_size_x = PBVR_LARGE_SPLAT_SIZE) in;
-layout(std430, binding = 0) readonly buffer Params { RenderParams params; };
+#include "params.glsl"
 layout(std430, binding = 1) buffer Samples { uint64_t samples[]; };
 layout(std430, binding = 2) readonly buffer Large { LargeParticle large[]; };
 layout(push_constant) uniform Push { PassConstants pass; };
 
 #include "samples.glsl"
 #include "shared/splat_body.h"
+#include "depth_test.glsl"
 
 void main() {
   LargeParticle q = large[pass.item_offset + gl_WorkGroupID.x];
@@ -32,8 +33,6 @@ void main() {
   for (int i = int(gl_LocalInvocationID.x); i < n; i += PBVR_LARGE_SPLAT_SIZE) {
     int x = f.x0 + i % w;
     int y = f.y0 + i / w;
-    if (!covers(f, x, y)) continue;
-    uint index = base + uint(y) * row + uint(x);
-    if (value < samples[index]) atomicMin(samples[index], value);
+    if (covers(f, x, y)) depth_test(base + uint(y) * row + uint(x), value);
   }
 }

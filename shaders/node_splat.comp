@@ -12,7 +12,7 @@
 #include "method.glsl"
 
 layout(local_size_x = PBVR_WORKGROUP_SIZE) in;
-layout(std430, binding = 0) readonly buffer Params { RenderParams params; };
+#include "params.glsl"
 layout(std430, binding = 1) readonly buffer Table { vec4 tf[]; };
 layout(std430, binding = 2) readonly buffer Nodes { NodeRecord nodes[]; };
 layout(std430, binding = 3) readonly buffer Corners { CornerRecord corners[]; };
@@ -25,11 +25,21 @@ layout(std430, binding = 8) readonly buffer Gradients { vec4 gradients[]; };
 layout(std430, binding = 9) readonly buffer Keys { uint keys[]; };
 layout(push_constant) uniform Push { PassConstants pass; };
 #define PBVR_LARGE_BINDING 10
+// The nodes in the order this pass visits them (core::NodeParticles::order).
+layout(std430, binding = 11) readonly buffer Order { uint order[]; };
 
 NodeRecord node_at(uint i) { return nodes[i]; }
 vec3 node_xyz(uint i) { return vec3(nodes[i].x, nodes[i].y, nodes[i].z); }
 CornerRecord corner_at(uint c) { return corners[c]; }
-CellRecord cell_at(uint e) { return cells[e]; }
+// Specialised when every cell has one type and the connectivity lists them in order (cell e's
+// nodes at e n): the type is then a constant, the compiler drops the branches of the other types
+// (a CPU implementation would run them all, masked) and no cell record is read.
+layout(constant_id = PBVR_SPEC_CELL_TYPE) const uint kMeshCellType = 0u;
+layout(constant_id = PBVR_SPEC_CELL_NODES) const uint kMeshCellNodes = 0u;
+CellRecord cell_at(uint e) {
+  if (kMeshCellType != 0u) return CellRecord(kMeshCellType, e * kMeshCellNodes);
+  return cells[e];
+}
 uint connectivity_at(uint k) { return connectivity[k]; }
 vec4 table_entry(uint i) { return tf[i]; }
 
@@ -41,17 +51,19 @@ vec4 table_entry(uint i) { return tf[i]; }
 void main() {
   uint local = gl_GlobalInvocationID.x;
   if (local >= pass.item_count) return;
-  uint node = pass.item_offset + local;
+  uint node = order[pass.item_offset + local];
   NodeRecord n = nodes[node];
   NodeParticleSize size = node_particle_size(n);
   if (size.status == kAlphaZero) atomicAdd(counters.skipped_alpha, pass.reps_in_pass);
   if (size.status != kParticleDrawn) return;
   vec3 color = tf_lookup(n.scalar).rgb;
-  if (params.shading != 0u) color = shade(color, gradients[node].xyz, vec3(params.forward[0], params.forward[1], params.forward[2]));
+  if (params.shading != 0u) color = shade(color, gradients[node].xyz, params.forward);
   uint payload = pack_color(color);
   int inline_side = splat_inline_side(pass.reps_in_pass);
+  uint key = keys[node];
   for (uint k = 0u; k < pass.reps_in_pass; ++k) {
-    NodeParticle p = place_node_particle(n, size, keys[node], pass.repetition_base + k);
+    NodeParticle p = place_node_particle(n, size, key, pass.repetition_base + k);
     if (p.status == kParticleDrawn) splat(p.center, p.radius, payload, k, inline_side);
   }
+  flush_splat_counts();
 }

@@ -8,7 +8,7 @@
 #include "shared/records.h"
 
 layout(local_size_x = PBVR_WORKGROUP_SIZE) in;
-layout(std430, binding = 0) readonly buffer Params { RenderParams params; };
+#include "params.glsl"
 layout(std430, binding = 1) readonly buffer Sums { vec4 sums[]; };
 layout(std430, binding = 2) writeonly buffer Rgba { vec4 rgba[]; };
 layout(std430, binding = 3) writeonly buffer Depth { float depth[]; };
@@ -22,7 +22,6 @@ void main() {
   float depth_sum = sums[2u * pixel + 1u].x;
   float total = float(params.repetitions * params.subpixel * params.subpixel);
   float hits = color.a;
-  vec3 background = vec3(params.background[0], params.background[1], params.background[2]);
-  rgba[pixel] = vec4((color.rgb + (total - hits) * background) / total, hits / total);
+  rgba[pixel] = vec4((color.rgb + (total - hits) * params.background) / total, hits / total);
   depth[pixel] = hits > 0.0 ? depth_sum / hits : uintBitsToFloat(0x7F800000u);
 }

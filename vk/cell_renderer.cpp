@@ -1,5 +1,6 @@
 #include "vk/cell_renderer.h"
 
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstring>
@@ -24,10 +25,11 @@ double seconds_since(std::chrono::steady_clock::time_point start) {
 core::Result<std::unique_ptr<CellRenderer>> CellRenderer::create(Device& device, const core::CellParticles& particles) {
   std::unique_ptr<CellRenderer> r(new CellRenderer());
   PBVR_ASSIGN_OR_RETURN(r->projector_, Projector::create(device));
-  PBVR_ASSIGN_OR_RETURN(r->count_, create_compute_pipeline(device, shaders::cell_count, 7, sizeof(gpu::PassConstants)));
-  PBVR_ASSIGN_OR_RETURN(r->rep_count_, create_compute_pipeline(device, shaders::cell_rep_count, 9, sizeof(gpu::PassConstants)));
-  PBVR_ASSIGN_OR_RETURN(r->scan_blocks_, create_compute_pipeline(device, shaders::cell_scan_blocks, 2, sizeof(gpu::PassConstants)));
-  PBVR_ASSIGN_OR_RETURN(r->generate_, create_compute_pipeline(device, shaders::cell_generate, 14, sizeof(gpu::PassConstants)));
+  PBVR_ASSIGN_OR_RETURN(r->count_, create_compute_pipeline(device, shaders::cell_count, 7, kParamsUniform, sizeof(gpu::PassConstants)));
+  PBVR_ASSIGN_OR_RETURN(r->rep_count_, create_compute_pipeline(device, shaders::cell_rep_count, 9, kParamsUniform, sizeof(gpu::PassConstants)));
+  PBVR_ASSIGN_OR_RETURN(r->scan_blocks_, create_compute_pipeline(device, shaders::cell_scan_blocks, 2, 0, sizeof(gpu::PassConstants)));
+  PBVR_ASSIGN_OR_RETURN(r->generate_, create_compute_pipeline(device, shaders::cell_generate, 14, kParamsUniform, sizeof(gpu::PassConstants),
+                                                               std::array{depth_test_constant(device)}));
   PBVR_ASSIGN_OR_RETURN(r->nodes_, device_buffer(device, particles.nodes));
   PBVR_ASSIGN_OR_RETURN(r->cells_, device_buffer(device, particles.cells));
   PBVR_ASSIGN_OR_RETURN(r->connectivity_, device_buffer(device, particles.connectivity));

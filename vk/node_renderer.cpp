@@ -1,6 +1,7 @@
 #include "vk/node_renderer.h"
 
 #include "pbvr_shaders/embedded.h"
+#include "shaders/shared/limits.h"
 
 namespace pbvr::vk {
 
@@ -8,15 +9,38 @@ using core::Code;
 using core::cat;
 using core::error;
 
+namespace {
+
+// node_splat.comp's specialisation: the depth test's, and (VTK type, nodes per cell) when every
+// cell has that type and cell e's nodes start at e times that count, else (0, 0), the general
+// shader.
+std::vector<SpecializationConstant> splat_constants(const Device& device, const core::NodeParticles& particles) {
+  std::vector<SpecializationConstant> constants = {depth_test_constant(device), {PBVR_SPEC_CELL_TYPE, 0}, {PBVR_SPEC_CELL_NODES, 0}};
+  if (particles.cells.empty()) return constants;
+  const std::uint32_t type = particles.cells.front().type;
+  const auto known = core::cell_type_from_vtk(static_cast<int>(type));
+  if (!known) return constants;
+  const auto n = static_cast<std::uint32_t>(core::nodes_per_cell(*known));
+  for (std::size_t e = 0; e < particles.cells.size(); ++e) {
+    if (particles.cells[e].type != type || particles.cells[e].first != e * n) return constants;
+  }
+  constants[1].value = type;
+  constants[2].value = n;
+  return constants;
+}
+
+}  // namespace
+
 core::Result<std::unique_ptr<NodeRenderer>> NodeRenderer::create(Device& device, const core::NodeParticles& particles) {
   std::unique_ptr<NodeRenderer> r(new NodeRenderer());
   PBVR_ASSIGN_OR_RETURN(r->projector_, Projector::create(device));
-  PBVR_ASSIGN_OR_RETURN(r->splat_, create_compute_pipeline(device, shaders::node_splat, 11, sizeof(gpu::PassConstants)));
+  PBVR_ASSIGN_OR_RETURN(r->splat_, create_compute_pipeline(device, shaders::node_splat, 12, kParamsUniform, sizeof(gpu::PassConstants), splat_constants(device, particles)));
   PBVR_ASSIGN_OR_RETURN(r->nodes_, device_buffer(device, particles.nodes));
   PBVR_ASSIGN_OR_RETURN(r->corners_, device_buffer(device, particles.corners));
   PBVR_ASSIGN_OR_RETURN(r->cells_, device_buffer(device, particles.cells));
   PBVR_ASSIGN_OR_RETURN(r->connectivity_, device_buffer(device, particles.connectivity));
   PBVR_ASSIGN_OR_RETURN(r->keys_, device_buffer(device, particles.keys));
+  PBVR_ASSIGN_OR_RETURN(r->order_, device_buffer(device, particles.order));
   r->has_gradients_ = !particles.gradients.empty();
   PBVR_ASSIGN_OR_RETURN(r->gradients_, r->has_gradients_ ? device_buffer(device, particles.gradients)
                                                          : create_buffer(device, 16, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, MemoryUse::device));
@@ -37,7 +61,7 @@ core::Result<core::Image> NodeRenderer::render(const core::Camera& camera, const
   const gpu::RenderParams params = core::render_params(camera, projector_->table(), options, node_count_, k);
   const Buffer* buffers[] = {&projector_->params(), &projector_->table_buffer(), &nodes_, &corners_, &cells_, &connectivity_,
                              &projector_->samples(), &projector_->counters(), &gradients_, &keys_,
-                             &projector_->large_queue()};
+                             &projector_->large_queue(), &order_};
   return projector_->run(camera, options, params, [&](VkCommandBuffer cmd, const gpu::PassConstants& pass) {
     dispatch_items(projector_->device(), cmd, splat_, buffers, pass, node_count_);
   }, stats);

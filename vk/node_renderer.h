@@ -35,7 +35,7 @@ class NodeRenderer {
   NodeRenderer() = default;
   std::unique_ptr<Projector> projector_;
   ComputePipeline splat_;
-  Buffer nodes_, corners_, cells_, connectivity_, gradients_, keys_;
+  Buffer nodes_, corners_, cells_, connectivity_, gradients_, keys_, order_;
   std::uint64_t node_count_ = 0;
   bool has_gradients_ = false;
 };

@@ -1,6 +1,7 @@
 #include "vk/projector.h"
 
 #include <algorithm>
+#include <array>
 #include <bit>
 #include <cstddef>
 #include <chrono>
@@ -46,13 +47,18 @@ void dispatch_items(const Device& device, VkCommandBuffer cmd, const ComputePipe
   }
 }
 
+SpecializationConstant depth_test_constant(const Device& device) {
+  return {PBVR_SPEC_LOAD_BEFORE_ATOMIC, device.info.type == VK_PHYSICAL_DEVICE_TYPE_CPU ? 0u : 1u};
+}
+
 core::Result<std::unique_ptr<Projector>> Projector::create(Device& device) {
   std::unique_ptr<Projector> p(new Projector(device));
-  PBVR_ASSIGN_OR_RETURN(p->accumulate_, create_compute_pipeline(device, shaders::accumulate, 4, sizeof(gpu::PassConstants)));
-  PBVR_ASSIGN_OR_RETURN(p->resolve_, create_compute_pipeline(device, shaders::resolve, 4, sizeof(gpu::PassConstants)));
-  PBVR_ASSIGN_OR_RETURN(p->large_splat_, create_compute_pipeline(device, shaders::large_splat, 3, sizeof(gpu::PassConstants)));
+  PBVR_ASSIGN_OR_RETURN(p->accumulate_, create_compute_pipeline(device, shaders::accumulate, 4, kParamsUniform, sizeof(gpu::PassConstants)));
+  PBVR_ASSIGN_OR_RETURN(p->resolve_, create_compute_pipeline(device, shaders::resolve, 4, kParamsUniform, sizeof(gpu::PassConstants)));
+  PBVR_ASSIGN_OR_RETURN(p->large_splat_, create_compute_pipeline(device, shaders::large_splat, 3, kParamsUniform, sizeof(gpu::PassConstants),
+                                                                 std::array{depth_test_constant(device)}));
   PBVR_TRY(p->reserve_large(kLargeInitial));
-  PBVR_ASSIGN_OR_RETURN(p->params_, create_buffer(device, sizeof(gpu::RenderParams), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, MemoryUse::upload));
+  PBVR_ASSIGN_OR_RETURN(p->params_, create_buffer(device, sizeof(gpu::RenderParams), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, MemoryUse::upload));
   PBVR_ASSIGN_OR_RETURN(p->counters_, create_buffer(device, sizeof(gpu::RenderCounters), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, MemoryUse::readback));
   p->timestamps_ = std::make_unique<Timestamps>(device, 2);
   return p;

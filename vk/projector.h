@@ -75,6 +75,10 @@ struct RenderStats {
 // pass's sample buffers k = 0.. .
 using SplatRecorder = std::function<void(VkCommandBuffer, const gpu::PassConstants&)>;
 
+// The specialisation of every pass with a depth test (shaders/include/depth_test.glsl): load the
+// sample before its atomic, except on CPU implementations.
+SpecializationConstant depth_test_constant(const Device& device);
+
 class Projector {
  public:
   static core::Result<std::unique_ptr<Projector>> create(Device& device);

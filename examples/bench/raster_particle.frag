@@ -7,7 +7,7 @@
 #include "shared/records.h"
 #include "method.glsl"
 
-layout(std430, binding = 0) readonly buffer Params { RenderParams params; };
+#include "params.glsl"
 
 #include "shared/splat_body.h"
 

@@ -10,7 +10,7 @@
 #include "raster_records.h"
 #include "method.glsl"
 
-layout(std430, binding = 0) readonly buffer Params { RenderParams params; };
+#include "params.glsl"
 layout(std430, binding = 1) readonly buffer Table { vec4 tf[]; };
 layout(std430, binding = 2) readonly buffer Nodes { NodeRecord nodes[]; };
 layout(std430, binding = 3) readonly buffer Corners { CornerRecord corners[]; };

@@ -1,11 +1,11 @@
-// Splatting one particle into sample buffer k with a 64-bit atomicMin on (view depth, payload):
-// the nearest particle wins (method.md §2). Footprint and coverage: shared/splat_body.h.
-// Needs `params`, `samples`, `counters`, and PBVR_LARGE_BINDING, the binding of the queue of
-// large particles (large_splat.comp).
+// Splatting one particle into sample buffer k (depth_test.glsl); footprint and coverage:
+// shared/splat_body.h. Needs `params`, `samples`, `counters`, and PBVR_LARGE_BINDING, the binding
+// of the queue of large particles (large_splat.comp).
 #ifndef PBVR_SPLAT_GLSL
 #define PBVR_SPLAT_GLSL
 
 #include "shared/splat_body.h"
+#include "depth_test.glsl"
 
 layout(std430, binding = PBVR_LARGE_BINDING) writeonly buffer LargeQueue { LargeParticle large_queue[]; };
 
@@ -14,14 +14,26 @@ layout(std430, binding = PBVR_LARGE_BINDING) writeonly buffer LargeQueue { Large
 // times for the SIMD group, so `particles` of them stay within PBVR_LOOP_BUDGET.
 int splat_inline_side(uint particles) { return max(int(sqrt(float(PBVR_LOOP_BUDGET / max(particles, 1u)))) - 2, 1); }
 
+// What this thread's splats counted, added to the counters once by flush_splat_counts(): an atomic
+// per particle on one address would make the threads queue for it.
+uint splat_drawn = 0u;
+uint splat_capped = 0u;
+uint splat_culled = 0u;
+
+void flush_splat_counts() {
+  if (splat_drawn != 0u) atomicAdd(counters.drawn, splat_drawn);
+  if (splat_capped != 0u) atomicAdd(counters.capped, splat_capped);
+  if (splat_culled != 0u) atomicAdd(counters.culled, splat_culled);
+}
+
 void splat(vec3 center, float radius, uint payload, uint k, int inline_side) {
   Footprint f = footprint(center, radius);
-  if (f.capped) atomicAdd(counters.capped, 1u);
+  if (f.capped) ++splat_capped;
   if (f.culled) {
-    atomicAdd(counters.culled, 1u);
+    ++splat_culled;
     return;
   }
-  atomicAdd(counters.drawn, 1u);
+  ++splat_drawn;
   if (f.x1 - f.x0 >= inline_side || f.y1 - f.y0 >= inline_side) {
     // Queued; a queue too short for the pass is seen by the host, which enlarges it and runs
     // the pass again.
@@ -36,10 +48,7 @@ void splat(vec3 center, float radius, uint payload, uint k, int inline_side) {
   uint row = params.width * params.subpixel;
   for (int y = f.y0; y <= f.y1; ++y) {
     for (int x = f.x0; x <= f.x1; ++x) {
-      if (!covers(f, x, y)) continue;
-      uint index = base + uint(y) * row + uint(x);
-      // Early out: most samples already hold a nearer particle; skip their atomic.
-      if (value < samples[index]) atomicMin(samples[index], value);
+      if (covers(f, x, y)) depth_test(base + uint(y) * row + uint(x), value);
     }
   }
 }

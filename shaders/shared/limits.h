@@ -22,6 +22,11 @@
 // and node_splat.comp over K particles per node.
 #define PBVR_MAX_REPS_PER_PASS 64
 
+// Specialisation constant ids (vk/projector.h depth_test_constant, vk/node_renderer.cpp).
+#define PBVR_SPEC_LOAD_BEFORE_ATOMIC 0
+#define PBVR_SPEC_CELL_TYPE 1
+#define PBVR_SPEC_CELL_NODES 2
+
 // Threads of the workgroup that splats one large particle: a footprint of the whole sample
 // buffer of a pass (64 MiB: 8M samples) then costs each thread 32768 iterations.
 #define PBVR_LARGE_SPLAT_SIZE 256

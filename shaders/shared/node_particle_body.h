@@ -84,17 +84,16 @@ PBVR_SHARED NodeParticle place_node_particle(NodeRecord n, NodeParticleSize z, u
   // entry's probability (the fraction of the same draw), else its alias.
   pbvr_real pick = uniform_open(random_draw(stream, 0u)) * pbvr_real(n.corner_count);
   uint j = min(uint(pick), n.corner_count - 1u);
-  CornerRecord corner = corner_at(n.corner_begin + j);
-  if (pick - pbvr_real(j) >= corner.probability) corner = corner_at(n.corner_begin + corner.alias);
-  CellRecord cell = cell_at(corner.cell_corner >> 3u);
-  pbvr_vec3 pc = corner_sample(int(cell.type), int(corner.cell_corner & 7u), uniform_open(random_draw(stream, 1u)),
+  CornerRecord entry = corner_at(n.corner_begin + j);
+  uint cell_corner = pick - pbvr_real(j) >= entry.probability ? entry.alias_cell_corner : entry.cell_corner;
+  CellRecord cell = cell_at(cell_corner >> 3u);
+  pbvr_vec3 pc = corner_sample(int(cell.type), int(cell_corner & 7u), uniform_open(random_draw(stream, 1u)),
                                uniform_open(random_draw(stream, 2u)), uniform_open(random_draw(stream, 3u)),
                                uniform_open(random_draw(stream, 4u)));
   p.center = cell_point(cell, pc);
   if (n.dimension == 1u && params.line_radius <= pbvr_real(0.0)) {
     // Rod radius given in pixels: the footprint at the particle's depth.
-    pbvr_vec3 eye = pbvr_vec3(params.eye[0], params.eye[1], params.eye[2]);
-    pbvr_real z_view = dot(p.center - eye, pbvr_vec3(params.forward[0], params.forward[1], params.forward[2]));
+    pbvr_real z_view = dot(p.center - pbvr_vec3(params.eye), pbvr_vec3(params.forward));
     pbvr_real scale = params.orthographic != 0u ? params.half_height : max(z_view, params.near_depth) * params.tan_half_fovy;
     p.radius = params.line_radius_px * pbvr_real(2.0) * scale / pbvr_real(params.height);
   }

@@ -1,5 +1,6 @@
 // GPU records, declared once for C++ and GLSL (std430, 4-byte scalars only so both agree without
-// padding rules; C++ pins the sizes with static_assert in vk/records.h). Include guard: these are
+// padding rules, except RenderParams; C++ pins the layouts with static_assert in
+// core/gpu_records.h). Include guard: these are
 // declared once per translation unit, in either language.
 #ifndef PBVR_SHADERS_SHARED_RECORDS_H
 #define PBVR_SHADERS_SHARED_RECORDS_H
@@ -17,12 +18,13 @@ struct NodeRecord {
 };
 
 // One share of a cell owned by a node: which cell and corner, as an entry of the node's alias
-// table (Walker 1977, Vose 1991) over the weights V_E / k_E: entry j is picked with probability
-// `probability`, else entry `alias`, after a uniform choice of j.
+// table (Walker 1977, Vose 1991) over the weights V_E / k_E: after a uniform choice of entry j,
+// its share is kept with probability `probability`, else its alias's. The alias is stored as
+// its share, not its index, so a draw reads one entry.
 struct CornerRecord {
-  uint cell_corner;   // cell << 3 | local corner
+  uint cell_corner;        // cell << 3 | local corner
   float probability;
-  uint alias;         // index within the node's entries
+  uint alias_cell_corner;  // the alias entry's cell_corner
 };
 
 struct CellRecord {
@@ -48,15 +50,18 @@ struct CellCount {
   uint pad;
 };
 
-// Everything a render pass needs besides buffers: camera, image, method parameters.
+// Everything a render pass needs besides buffers: camera, image, method parameters. Passes read
+// it as a uniform buffer (shaders/include/params.glsl): every thread reads the same values, which
+// a CPU implementation then loads once per SIMD group, not once per lane. Its layout is std140's
+// and C++'s alike: each vec3 starts at a multiple of 16 bytes and is followed by a scalar.
 struct RenderParams {
-  float eye[3];
+  vec3 eye;
   float tan_half_fovy;     // perspective
-  float forward[3];
+  vec3 forward;
   float half_height;       // orthographic: half the view height
-  float right[3];
+  vec3 right;
   float aspect;            // width / height
-  float up[3];
+  vec3 up;
   uint orthographic;       // 0 perspective, 1 orthographic
   uint width;              // pixels
   uint height;
@@ -74,7 +79,7 @@ struct RenderParams {
   uint node_count;
   uint reps_per_pass;      // K sample buffers filled per splat pass
   uint shading;            // 1: Lambert shading from the node gradients
-  float background[3];
+  vec3 background;
   uint sample_count;       // W L x H L: samples per repetition
   float cell_radius;       // process 2: the particle radius (world), after the budget's scaling
   uint sampler_kind;       // process 2: kSamplerUniform, kSamplerMetropolis, kSamplerRejection

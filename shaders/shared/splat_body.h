@@ -26,14 +26,12 @@ struct Footprint {
                        // for a disc on screen that covers no sample centre)
 };
 
-PBVR_SHARED pbvr_vec3 params_vec(pbvr_real x, pbvr_real y, pbvr_real z) { return pbvr_vec3(x, y, z); }
-
 PBVR_SHARED Footprint footprint(pbvr_vec3 center, pbvr_real radius) {
   Footprint f;
-  pbvr_vec3 eye = params_vec(params.eye[0], params.eye[1], params.eye[2]);
-  pbvr_vec3 forward = params_vec(params.forward[0], params.forward[1], params.forward[2]);
-  pbvr_vec3 right = params_vec(params.right[0], params.right[1], params.right[2]);
-  pbvr_vec3 up = params_vec(params.up[0], params.up[1], params.up[2]);
+  pbvr_vec3 eye = pbvr_vec3(params.eye);
+  pbvr_vec3 forward = pbvr_vec3(params.forward);
+  pbvr_vec3 right = pbvr_vec3(params.right);
+  pbvr_vec3 up = pbvr_vec3(params.up);
   f.offset = center - eye;
   f.depth = dot(f.offset, forward);
   f.capped = false;

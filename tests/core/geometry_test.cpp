@@ -200,6 +200,28 @@ Mesh two_tets() {
   return m;
 }
 
+// The Morton order of a 2 x 2 x 2 lattice is the Z curve: x fastest, then y, then z, whatever
+// order the points come in; coincident points keep their index order; a box of no extent puts
+// every point in one cell.
+TEST(Geometry, MortonOrder) {
+  std::vector<glm::dvec3> points;
+  for (int z : {1, 0}) {
+    for (int y : {1, 0}) {
+      for (int x : {1, 0}) points.emplace_back(x, y, z);
+    }
+  }
+  points.emplace_back(0, 0, 0);  // index 8, coincident with index 7
+  core::Bounds box;
+  for (const auto& p : points) box.extend(p);
+  const auto order = core::morton_order(static_cast<std::int64_t>(points.size()), box, [&](std::int64_t i) { return points[i]; });
+  const std::vector<std::uint32_t> expected = {7, 8, 6, 5, 4, 3, 2, 1, 0};
+  EXPECT_EQ(order, expected);
+  core::Bounds point;
+  point.extend(glm::dvec3(1.0));
+  const auto flat = core::morton_order(3, point, [](std::int64_t) { return glm::dvec3(1.0); });
+  EXPECT_EQ(flat, (std::vector<std::uint32_t>{0, 1, 2}));
+}
+
 TEST(Geometry, NodeVolumesClaimAndDual) {
   const Mesh m = two_tets();
   const MeshView v = m.view();

@@ -156,7 +156,8 @@ TEST(Partition, OwnedNodeParticlesAreTheWholeMeshs) {
           const gpu::CornerRecord& ca = local->corners[a.corner_begin + j];
           const gpu::CornerRecord& cb = whole->corners[b.corner_begin + j];
           ASSERT_EQ(ca.probability, cb.probability);
-          ASSERT_EQ(ca.alias, cb.alias);
+          ASSERT_EQ(ca.alias_cell_corner & 7u, cb.alias_cell_corner & 7u);
+          ASSERT_EQ(part->global_cells[ca.alias_cell_corner >> 3], cb.alias_cell_corner >> 3);
           ASSERT_EQ(ca.cell_corner & 7u, cb.cell_corner & 7u);
           ASSERT_EQ(part->global_cells[ca.cell_corner >> 3], cb.cell_corner >> 3);
         }

@@ -2,8 +2,10 @@
 // invariants: determinism, the TF change, counts, background, caps.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <numeric>
 
 #include <glm/geometric.hpp>
 #include <nlohmann/json.hpp>
@@ -136,6 +138,37 @@ TEST_F(NodeRenderer, DeterministicAndTheTfChangeMatchesAFreshRender) {
   vk::RenderOptions seeded = options(s, 8);
   seeded.seed = 7;
   EXPECT_NE(r->render(s.camera, seeded)->rgba, changed.rgba);
+}
+
+// Two ways of drawing the same particles give the same image: another visit order (the pass
+// walks the nodes along a Morton curve, core::NodeParticles::order; each particle depends only on
+// its node's key, and the depth test not on the order particles land in), and the general shader
+// instead of the one specialised for a mesh of tetrahedra (forced by a record of another type
+// that no node uses).
+TEST_F(NodeRenderer, VisitOrderAndSpecialisationChangeNoImage) {
+  const Scene s(8, 64);
+  auto particles = core::build_node_particles(s.mesh.view(), s.scalar, core::NodeVolume::dual, false);
+  ASSERT_TRUE(particles.ok());
+  std::vector<std::uint32_t> lattice(particles->order.size());
+  std::iota(lattice.begin(), lattice.end(), 0u);
+  EXPECT_NE(particles->order, lattice);  // the Morton order is not the lattice's
+  auto image = [&](const core::NodeParticles& p) {
+    auto r = vk::NodeRenderer::create(device(), p);
+    EXPECT_TRUE(r.ok()) << r.status().message;
+    EXPECT_TRUE((*r)->set_transfer_function(core::tabulate(s.tf)).ok());
+    return *(*r)->render(s.camera, options(s, 8));
+  };
+  const core::Image morton = image(*particles);
+  core::NodeParticles reordered = *particles;
+  std::reverse(reordered.order.begin(), reordered.order.end());
+  const core::Image reversed = image(reordered);
+  EXPECT_EQ(morton.rgba, reversed.rgba);
+  EXPECT_EQ(morton.depth, reversed.depth);
+  core::NodeParticles general = *particles;
+  general.cells.push_back({static_cast<std::uint32_t>(core::vtk_id(core::CellType::line)), 0u});
+  const core::Image unspecialised = image(general);
+  EXPECT_EQ(morton.rgba, unspecialised.rgba);
+  EXPECT_EQ(morton.depth, unspecialised.depth);
 }
 
 // A new time step on the same mesh (the in-situ path): new scalars through set_node_scalars and

@@ -120,38 +120,27 @@ core::Status Ranks::composite(const core::Status& local, const vk::SamplePass& p
   if (size_ == 1) return core::Status::success();
 #ifdef PBVR_HAVE_MPI
   const auto started = std::chrono::steady_clock::now();
-  // Rank r's slice: its pixel rows (L sample rows each) of every one of the pass's repetitions,
-  // packed in rank order so that one reduce-scatter hands each rank its slice.
-  const std::size_t row = std::size_t{pass.width} * pass.subpixel;
-  const std::size_t per_repetition = row * pass.height * pass.subpixel;
+  // Rank r's slice: its pixel rows (L sample rows each) of all the pass's repetitions, one range
+  // (a sample's repetitions are interleaved, vk::SamplePass), in rank order: one reduce-scatter
+  // of the whole buffer hands each rank its slice.
+  const std::size_t band = std::size_t{pass.width} * pass.subpixel * pass.subpixel * pass.count;  // samples per pixel row
   std::vector<int> counts(static_cast<std::size_t>(size_));
-  std::vector<std::uint64_t> send(pass.samples.size());
-  std::size_t at = 0;
   for (int r = 0; r < size_; ++r) {
     const auto [first, last] = rows(r, size_, static_cast<int>(pass.height));
-    const std::size_t begin = static_cast<std::size_t>(first) * pass.subpixel * row;
-    const std::size_t length = static_cast<std::size_t>(last - first) * pass.subpixel * row;
-    if (length * pass.count > static_cast<std::size_t>(INT_MAX)) {
-      return failure_ = error(Code::unsupported, cat("a slice of ", length * pass.count, " samples exceeds one MPI count"));
+    const std::size_t length = static_cast<std::size_t>(last - first) * band;
+    if (length > static_cast<std::size_t>(INT_MAX)) {
+      return failure_ = error(Code::unsupported, cat("a slice of ", length, " samples exceeds one MPI count"));
     }
-    counts[r] = static_cast<int>(length * pass.count);
-    for (std::uint32_t k = 0; k < pass.count && length > 0; ++k) {
-      std::memcpy(send.data() + at, pass.samples.data() + k * per_repetition + begin, length * 8);
-      at += length;
-    }
+    counts[r] = static_cast<int>(length);
   }
   std::vector<std::uint64_t> mine(static_cast<std::size_t>(counts[rank_]));
-  if (auto s = mpi_status(MPI_Reduce_scatter(send.data(), mine.data(), counts.data(), MPI_UINT64_T, MPI_MIN, impl_->comm),
+  if (auto s = mpi_status(MPI_Reduce_scatter(pass.samples.data(), mine.data(), counts.data(), MPI_UINT64_T, MPI_MIN, impl_->comm),
                           "MPI_Reduce_scatter");
       !s.ok()) {
     return failure_ = s;
   }
-  const auto [first, last] = rows(rank_, size_, static_cast<int>(pass.height));
-  const std::size_t begin = static_cast<std::size_t>(first) * pass.subpixel * row;
-  const std::size_t length = static_cast<std::size_t>(last - first) * pass.subpixel * row;
-  for (std::uint32_t k = 0; k < pass.count && length > 0; ++k) {  // a rank may have no rows (height < ranks)
-    std::memcpy(pass.samples.data() + k * per_repetition + begin, mine.data() + k * length, length * 8);
-  }
+  const int first = rows(rank_, size_, static_cast<int>(pass.height)).first;
+  std::copy(mine.begin(), mine.end(), pass.samples.begin() + static_cast<std::ptrdiff_t>(static_cast<std::size_t>(first) * band));
   ++stats_.passes;
   stats_.sample_bytes += pass.samples.size() * 8;
   stats_.composite_s += since(started);

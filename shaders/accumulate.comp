@@ -33,11 +33,11 @@ void main() {
   uint row = params.width * l;
   vec4 color = sums[2u * pixel];
   vec4 depth = sums[2u * pixel + 1u];
-  for (uint k = 0u; k < pass.reps_in_pass; ++k) {
-    uint base = k * params.sample_count;
-    for (uint sy = 0u; sy < l; ++sy) {
-      for (uint sx = 0u; sx < l; ++sx) {
-        uint64_t v = samples[base + (py * l + sy) * row + px * l + sx];
+  for (uint sy = 0u; sy < l; ++sy) {
+    for (uint sx = 0u; sx < l; ++sx) {
+      uint first = sample_index((py * l + sy) * row + px * l + sx, 0u);
+      for (uint k = 0u; k < pass.reps_in_pass; ++k) {
+        uint64_t v = samples[first + k];
         if (v == kEmptySample) continue;
         color += vec4(unpack_color(sample_payload(v)), 1.0);
         depth.x += sample_depth(v);

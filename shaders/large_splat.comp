@@ -25,7 +25,6 @@ void main() {
   LargeParticle q = large[pass.item_offset + gl_WorkGroupID.x];
   Footprint f = footprint(vec3(q.center[0], q.center[1], q.center[2]), q.radius);
   uint64_t value = pack_sample(f.depth, q.payload);
-  uint base = q.sample_buffer * params.sample_count;
   uint row = params.width * params.subpixel;
   int w = f.x1 - f.x0 + 1;
   int n = w * (f.y1 - f.y0 + 1);
@@ -33,6 +32,6 @@ void main() {
   for (int i = int(gl_LocalInvocationID.x); i < n; i += PBVR_LARGE_SPLAT_SIZE) {
     int x = f.x0 + i % w;
     int y = f.y0 + i / w;
-    if (covers(f, x, y)) depth_test(base + uint(y) * row + uint(x), value);
+    if (covers(f, x, y)) depth_test(sample_index(uint(y) * row + uint(x), q.sample_buffer), value);
   }
 }

@@ -127,7 +127,7 @@ core::Result<core::Image> CellRenderer::render(const core::Camera& camera, const
   Device& device = projector_->device();
   auto image = projector_->run(camera, options, params, [&](VkCommandBuffer cmd, const gpu::PassConstants& pass) {
     for (std::uint32_t b = 0; b < pass.reps_in_pass; ++b) {
-      const gpu::PassConstants rep{pass.repetition_base + b, 1, 0, cell_total, b};
+      const gpu::PassConstants rep{pass.repetition_base + b, pass.reps_in_pass, 0, cell_total, b};
       rep_count_.dispatch(device, cmd, count_buffers, &rep, sizeof rep, groups_for(runs, PBVR_WORKGROUP_SIZE));
       compute_barrier(cmd);
       const gpu::PassConstants scan{0, 0, 0, runs, 0};

@@ -27,6 +27,8 @@ inline constexpr std::uint64_t kEmptySample = ~std::uint64_t{0};
 
 // One pass's sample buffers on the host, for a composite across ranks: `count` repetitions of
 // (width L) x (height L) packed (depth, payload) values, row by row from the top.
+// One pass's samples on the host: sample s (row-major in the W L x H L grid) of its repetition k
+// at s * count + k (shaders/include/samples.glsl).
 struct SamplePass {
   std::span<std::uint64_t> samples;
   std::uint32_t width = 0, height = 0, subpixel = 0, count = 0;  // pixels, L, repetitions

@@ -422,18 +422,23 @@ class RasterRenderer {
         record_draws(cmd, base, first_rep, k);
       });
       if (options.profile_phases) PBVR_TRY(run(&raster_s));
-      phases.push_back([&, k](VkCommandBuffer cmd) {
-        const VkBufferImageCopy region{0, 0, 0, {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, k}, {0, 0, 0}, {w * l, h * l, 1}};
-        vkCmdCopyImageToBuffer(cmd, samples_image_.image.get(), VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, samples_.handle, 1, &region);
-        vk::compute_barrier(cmd);
-      });
-      if (options.profile_phases) PBVR_TRY(run(&copy_s));
-      const gpu::PassConstants pass{.repetition_base = first_rep, .reps_in_pass = k, .item_offset = 0, .item_count = w * h};
-      phases.push_back([&, pass](VkCommandBuffer cmd) {
-        accumulate_.dispatch(device_, cmd, accumulate_buffers, &pass, sizeof pass, pgx, pgy);
-        vk::compute_barrier(cmd);
-      });
-      PBVR_TRY(run(options.profile_phases ? &accumulate_s : nullptr));
+      // One layer at a time: a layer is one repetition's samples, and a buffer of one repetition
+      // has the layout accumulate.comp reads (samples.glsl: repetitions interleave).
+      for (std::uint32_t layer = 0; layer < k; ++layer) {
+        phases.push_back([&, layer](VkCommandBuffer cmd) {
+          const VkBufferImageCopy region{0, 0, 0, {VK_IMAGE_ASPECT_COLOR_BIT, 0, layer, 1}, {0, 0, 0}, {w * l, h * l, 1}};
+          vkCmdCopyImageToBuffer(cmd, samples_image_.image.get(), VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, samples_.handle, 1, &region);
+          vk::compute_barrier(cmd);
+        });
+        if (options.profile_phases) PBVR_TRY(run(&copy_s));
+        const gpu::PassConstants pass{.repetition_base = first_rep + layer, .reps_in_pass = 1, .item_offset = 0, .item_count = w * h};
+        phases.push_back([&, pass](VkCommandBuffer cmd) {
+          accumulate_.dispatch(device_, cmd, accumulate_buffers, &pass, sizeof pass, pgx, pgy);
+          vk::compute_barrier(cmd);
+        });
+        if (options.profile_phases) PBVR_TRY(run(&accumulate_s));
+      }
+      if (!phases.empty()) PBVR_TRY(run(nullptr));
       done += static_cast<int>(k);
     }
     const vk::Buffer* resolve_buffers[] = {&params_, &sums_, &rgba_, &depth_};

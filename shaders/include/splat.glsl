@@ -1,5 +1,5 @@
 // Splatting one particle into sample buffer k (depth_test.glsl); footprint and coverage:
-// shared/splat_body.h. Needs `params`, `samples`, `counters`, and PBVR_LARGE_BINDING, the binding
+// shared/splat_body.h. Needs `params`, `pass`, `samples`, `counters`, and PBVR_LARGE_BINDING, the binding
 // of the queue of large particles (large_splat.comp).
 #ifndef PBVR_SPLAT_GLSL
 #define PBVR_SPLAT_GLSL
@@ -44,11 +44,10 @@ void splat(vec3 center, float radius, uint payload, uint k, int inline_side) {
     return;
   }
   uint64_t value = pack_sample(f.depth, payload);
-  uint base = k * params.sample_count;
   uint row = params.width * params.subpixel;
   for (int y = f.y0; y <= f.y1; ++y) {
     for (int x = f.x0; x <= f.x1; ++x) {
-      if (covers(f, x, y)) depth_test(base + uint(y) * row + uint(x), value);
+      if (covers(f, x, y)) depth_test(sample_index(uint(y) * row + uint(x), k), value);
     }
   }
 }

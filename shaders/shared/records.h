@@ -90,7 +90,7 @@ struct RenderParams {
 // Per-dispatch values (push constants).
 struct PassConstants {
   uint repetition_base;  // first repetition of this pass
-  uint reps_in_pass;     // how many of the K sample buffers it fills / reads
+  uint reps_in_pass;     // repetitions this pass fills / reads: the samples' interleave (samples.glsl)
   uint item_offset;      // first node (or cell) of this dispatch, for meshes beyond one dispatch
   uint item_count;
   uint sample_buffer;    // process 2's generation: which of the pass's sample buffers

@@ -42,7 +42,7 @@ TEST(Ranks, CompositeIsTheMinimumOverRanksInEachRanksRows) {
   ASSERT_TRUE(ranks->composite(core::Status::success(), {samples, w, h, l, k}).ok());
   const auto [first, last] = Ranks::rows(ranks->rank(), ranks->size(), static_cast<int>(h));
   for (std::size_t i = 0; i < samples.size(); ++i) {
-    const auto row = static_cast<int>((i % per_repetition) / (std::size_t{w} * l) / l);
+    const auto row = static_cast<int>(i / k / (std::size_t{w} * l) / l);  // repetitions interleaved
     std::uint64_t expected = sample_of(ranks->rank(), i);
     if (row >= first && row < last) {
       for (int r = 0; r < ranks->size(); ++r) expected = std::min(expected, sample_of(r, i));

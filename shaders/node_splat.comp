@@ -14,7 +14,10 @@
 layout(local_size_x = PBVR_WORKGROUP_SIZE) in;
 #include "params.glsl"
 layout(std430, binding = 1) readonly buffer Table { vec4 tf[]; };
-layout(std430, binding = 2) readonly buffer Nodes { NodeRecord nodes[]; };
+// The node records as pairs of vec4: (x, y, z, scalar), then (measure, dimension, corner_begin,
+// corner_count) as bits. A CPU implementation loads a vector in one loop over the SIMD lanes, a
+// struct field by field, a loop each.
+layout(std430, binding = 2) readonly buffer Nodes { vec4 node_words[]; };
 layout(std430, binding = 3) readonly buffer Corners { CornerRecord corners[]; };
 layout(std430, binding = 4) readonly buffer Cells { CellRecord cells[]; };
 layout(std430, binding = 5) readonly buffer Connectivity { uint connectivity[]; };
@@ -28,8 +31,12 @@ layout(push_constant) uniform Push { PassConstants pass; };
 // The nodes in the order this pass visits them (core::NodeParticles::order).
 layout(std430, binding = 11) readonly buffer Order { uint order[]; };
 
-NodeRecord node_at(uint i) { return nodes[i]; }
-vec3 node_xyz(uint i) { return vec3(nodes[i].x, nodes[i].y, nodes[i].z); }
+NodeRecord node_at(uint i) {
+  vec4 a = node_words[2u * i];
+  uvec4 b = floatBitsToUint(node_words[2u * i + 1u]);
+  return NodeRecord(a.x, a.y, a.z, a.w, uintBitsToFloat(b.x), b.y, b.z, b.w);
+}
+vec3 node_xyz(uint i) { return node_words[2u * i].xyz; }
 CornerRecord corner_at(uint c) { return corners[c]; }
 // Specialised when every cell has one type and the connectivity lists them in order (cell e's
 // nodes at e n): the type is then a constant, the compiler drops the branches of the other types
@@ -52,7 +59,7 @@ void main() {
   uint local = gl_GlobalInvocationID.x;
   if (local >= pass.item_count) return;
   uint node = order[pass.item_offset + local];
-  NodeRecord n = nodes[node];
+  NodeRecord n = node_at(node);
   NodeParticleSize size = node_particle_size(n);
   if (size.status == kAlphaZero) atomicAdd(counters.skipped_alpha, pass.reps_in_pass);
   if (size.status != kParticleDrawn) return;

@@ -10,8 +10,8 @@
 layout(std430, binding = PBVR_LARGE_BINDING) writeonly buffer LargeQueue { LargeParticle large_queue[]; };
 
 // The widest footprint (in samples, either side) a thread splats itself when it splats
-// `particles` of them: the x and y loops of one particle run at most (side + 1) (side + 2)
-// times for the SIMD group, so `particles` of them stay within PBVR_LOOP_BUDGET.
+// `particles` of them: the sample loop of one particle then runs at most side^2 + 1 times for
+// the SIMD group, so `particles` of them stay within PBVR_LOOP_BUDGET.
 int splat_inline_side(uint particles) { return max(int(sqrt(float(PBVR_LOOP_BUDGET / max(particles, 1u)))) - 2, 1); }
 
 // What this thread's splats counted, added to the counters once by flush_splat_counts(): an atomic
@@ -45,10 +45,16 @@ void splat(vec3 center, float radius, uint payload, uint k, int inline_side) {
   }
   uint64_t value = pack_sample(f.depth, payload);
   uint row = params.width * params.subpixel;
-  for (int y = f.y0; y <= f.y1; ++y) {
-    for (int x = f.x0; x <= f.x1; ++x) {
-      if (covers(f, x, y)) depth_test(sample_index(uint(y) * row + uint(x), k), value);
-    }
+  // One loop over the footprint's samples, row by row: a SIMD group then runs as many
+  // iterations as its largest footprint has samples, not its tallest footprint's rows times its
+  // widest footprint's columns.
+  if (f.x0 > f.x1 || f.y0 > f.y1) return;
+  int x = f.x0, y = f.y0;
+  while (y <= f.y1) {
+    if (covers(f, x, y)) depth_test(sample_index(uint(y) * row + uint(x), k), value);
+    bool wrap = x == f.x1;
+    x = wrap ? f.x0 : x + 1;
+    y = wrap ? y + 1 : y;
   }
 }
 

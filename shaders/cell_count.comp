@@ -6,12 +6,14 @@
 #include "shared/limits.h"
 #include "shared/records.h"
 #include "method.glsl"
+#include "cell_type.glsl"
 
 layout(local_size_x = PBVR_WORKGROUP_SIZE) in;
 #include "params.glsl"
 layout(std430, binding = 1) readonly buffer Table { vec4 tf[]; };
 layout(std430, binding = 2) readonly buffer Nodes { NodeRecord nodes[]; };
 layout(std430, binding = 3) readonly buffer Cells { CellParticleRecord cells[]; };
+#include "cell_record.glsl"
 layout(std430, binding = 4) readonly buffer Connectivity { uint connectivity[]; };
 layout(std430, binding = 5) writeonly buffer Counts { CellCount counts[]; };
 layout(std430, binding = 6) readonly buffer Moments { vec4 moments[]; };
@@ -29,5 +31,5 @@ void main() {
   uint local = gl_GlobalInvocationID.x;
   if (local >= pass.item_count) return;
   uint cell = pass.item_offset + local;
-  counts[cell] = count_cell(cells[cell]);
+  counts[cell] = count_cell(cell_record(cell));
 }

@@ -11,12 +11,14 @@
 #include "shared/limits.h"
 #include "shared/records.h"
 #include "method.glsl"
+#include "cell_type.glsl"
 
 layout(local_size_x = PBVR_WORKGROUP_SIZE) in;
 #include "params.glsl"
 layout(std430, binding = 1) readonly buffer Table { vec4 tf[]; };
 layout(std430, binding = 2) readonly buffer Nodes { NodeRecord nodes[]; };
 layout(std430, binding = 3) readonly buffer Cells { CellParticleRecord cells[]; };
+#include "cell_record.glsl"
 layout(std430, binding = 4) readonly buffer Connectivity { uint connectivity[]; };
 layout(std430, binding = 5) readonly buffer Counts { CellCount counts[]; };
 layout(std430, binding = 6) readonly buffer Prefix { uint prefix[]; };
@@ -62,7 +64,7 @@ void main() {
   }
   uint cell = lo;
   uint index = local - prefix[cell];
-  CellParticleRecord rec = cells[cell];
+  CellParticleRecord rec = cell_record(cell);
   CellParticle p = cell_particle(load_cell(rec), rec, counts[cell], keys[cell], pass.repetition_base, index);
   splat(p.center, params.cell_radius, pack_color(tf_lookup(p.scalar).rgb), pass.sample_buffer, splat_inline_side(1u));
   flush_splat_counts();

@@ -10,6 +10,7 @@
 #include "shared/limits.h"
 #include "shared/records.h"
 #include "method.glsl"
+#include "cell_type.glsl"
 
 layout(local_size_x = PBVR_WORKGROUP_SIZE) in;
 #include "params.glsl"
@@ -38,14 +39,14 @@ NodeRecord node_at(uint i) {
 }
 vec3 node_xyz(uint i) { return node_words[2u * i].xyz; }
 CornerRecord corner_at(uint c) { return corners[c]; }
-// Specialised when every cell has one type and the connectivity lists them in order (cell e's
-// nodes at e n): the type is then a constant, the compiler drops the branches of the other types
-// (a CPU implementation would run them all, masked) and no cell record is read.
-layout(constant_id = PBVR_SPEC_CELL_TYPE) const uint kMeshCellType = 0u;
+// With one cell type whose cells list their nodes in order (cell e's at e n, n = kMeshCellNodes;
+// vk/node_renderer.cpp), no cell record is read.
 layout(constant_id = PBVR_SPEC_CELL_NODES) const uint kMeshCellNodes = 0u;
 CellRecord cell_at(uint e) {
-  if (kMeshCellType != 0u) return CellRecord(kMeshCellType, e * kMeshCellNodes);
-  return cells[e];
+  if (kMeshCellNodes != 0u) return CellRecord(kMeshCellType, e * kMeshCellNodes);
+  CellRecord c = cells[e];
+  c.type = mesh_cell_type(c.type);
+  return c;
 }
 uint connectivity_at(uint k) { return connectivity[k]; }
 vec4 table_entry(uint i) { return tf[i]; }

@@ -25,11 +25,15 @@ double seconds_since(std::chrono::steady_clock::time_point start) {
 core::Result<std::unique_ptr<CellRenderer>> CellRenderer::create(Device& device, const core::CellParticles& particles) {
   std::unique_ptr<CellRenderer> r(new CellRenderer());
   PBVR_ASSIGN_OR_RETURN(r->projector_, Projector::create(device));
-  PBVR_ASSIGN_OR_RETURN(r->count_, create_compute_pipeline(device, shaders::cell_count, 7, kParamsUniform, sizeof(gpu::PassConstants)));
+  // Specialised for the mesh's cell type, if it has one (update_scalars keeps the cells).
+  r->cell_type_ = common_cell_type(std::span(particles.cells));
+  const SpecializationConstant cell_type{PBVR_SPEC_CELL_TYPE, r->cell_type_};
+  PBVR_ASSIGN_OR_RETURN(r->count_, create_compute_pipeline(device, shaders::cell_count, 7, kParamsUniform, sizeof(gpu::PassConstants),
+                                                           std::array{cell_type}));
   PBVR_ASSIGN_OR_RETURN(r->rep_count_, create_compute_pipeline(device, shaders::cell_rep_count, 9, kParamsUniform, sizeof(gpu::PassConstants)));
   PBVR_ASSIGN_OR_RETURN(r->scan_blocks_, create_compute_pipeline(device, shaders::cell_scan_blocks, 2, 0, sizeof(gpu::PassConstants)));
   PBVR_ASSIGN_OR_RETURN(r->generate_, create_compute_pipeline(device, shaders::cell_generate, 14, kParamsUniform, sizeof(gpu::PassConstants),
-                                                               std::array{depth_test_constant(device)}));
+                                                               std::array{depth_test_constant(device), cell_type}));
   PBVR_ASSIGN_OR_RETURN(r->nodes_, device_buffer(device, particles.nodes));
   PBVR_ASSIGN_OR_RETURN(r->cells_, device_buffer(device, particles.cells));
   PBVR_ASSIGN_OR_RETURN(r->connectivity_, device_buffer(device, particles.connectivity));
@@ -53,6 +57,9 @@ core::Result<std::unique_ptr<CellRenderer>> CellRenderer::create(Device& device,
 core::Status CellRenderer::update_scalars(const core::CellParticles& particles) {
   if (particles.cells.size() != cell_count_) {
     return error(Code::invalid_argument, cat("update with ", particles.cells.size(), " cells, the renderer has ", cell_count_));
+  }
+  if (common_cell_type(std::span(particles.cells)) != cell_type_) {
+    return error(Code::invalid_argument, "update with other cell types than the renderer's (a new mesh needs a new renderer)");
   }
   PBVR_TRY(upload(projector_->device(), nodes_, as_bytes(particles.nodes)));
   PBVR_TRY(upload(projector_->device(), cells_, as_bytes(particles.cells)));

@@ -69,6 +69,7 @@ class CellRenderer {
   ComputePipeline count_, rep_count_, scan_blocks_, generate_;
   Buffer nodes_, cells_, connectivity_, counts_, prefix_, blocks_, dispatch_, moments_, keys_;
   std::uint64_t cell_count_ = 0;
+  std::uint32_t cell_type_ = 0;  // the passes' specialisation: the cells' one VTK type, or 0
   bool cell_field_ = false;
   bool counts_valid_ = false;
   float counted_dt_ = 0.0f;

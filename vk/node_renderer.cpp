@@ -11,22 +11,16 @@ using core::error;
 
 namespace {
 
-// node_splat.comp's specialisation: the depth test's, and (VTK type, nodes per cell) when every
-// cell has that type and cell e's nodes start at e times that count, else (0, 0), the general
-// shader.
+// node_splat.comp's specialisation: the depth test's, the mesh's one cell type (if any), and its
+// nodes per cell when cell e's nodes start at e times that count (then no cell record is read).
 std::vector<SpecializationConstant> splat_constants(const Device& device, const core::NodeParticles& particles) {
-  std::vector<SpecializationConstant> constants = {depth_test_constant(device), {PBVR_SPEC_CELL_TYPE, 0}, {PBVR_SPEC_CELL_NODES, 0}};
-  if (particles.cells.empty()) return constants;
-  const std::uint32_t type = particles.cells.front().type;
+  const std::uint32_t type = common_cell_type(std::span(particles.cells));
   const auto known = core::cell_type_from_vtk(static_cast<int>(type));
-  if (!known) return constants;
-  const auto n = static_cast<std::uint32_t>(core::nodes_per_cell(*known));
-  for (std::size_t e = 0; e < particles.cells.size(); ++e) {
-    if (particles.cells[e].type != type || particles.cells[e].first != e * n) return constants;
+  auto n = static_cast<std::uint32_t>(type != 0 && known ? core::nodes_per_cell(*known) : 0);
+  for (std::size_t e = 0; e < particles.cells.size() && n > 0; ++e) {
+    if (particles.cells[e].first != e * n) n = 0;
   }
-  constants[1].value = type;
-  constants[2].value = n;
-  return constants;
+  return {depth_test_constant(device), {PBVR_SPEC_CELL_TYPE, type}, {PBVR_SPEC_CELL_NODES, n}};
 }
 
 }  // namespace

@@ -23,6 +23,17 @@ struct SpecializationConstant {
   std::uint32_t value;
 };
 
+// The VTK type all of `cells` have (their `type` field), else 0 (none, or several): the value of
+// PBVR_SPEC_CELL_TYPE (shaders/include/cell_type.glsl).
+template <typename Record>
+std::uint32_t common_cell_type(std::span<const Record> cells) {
+  if (cells.empty()) return 0;
+  for (const Record& c : cells) {
+    if (c.type != cells.front().type) return 0;
+  }
+  return cells.front().type;
+}
+
 class ComputePipeline {
  public:
   ComputePipeline() = default;

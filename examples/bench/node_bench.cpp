@@ -70,7 +70,7 @@ nlohmann::json run_scene(vk::Device& device, const std::string& name, core::Mesh
       const double psnr = core::compare_rgb(image, reference)->psnr;
       // TF change: table upload and projection, alternating the two TFs.
       bool flip = false;
-      const bench::Timing change = bench::time_runs(1, quick ? 2 : 5, [&] {
+      const bench::Timing change = bench::time_runs(1, quick ? 3 : 9, [&] {
         flip = !flip;
         (void)(*renderer)->set_transfer_function(flip ? table_b : table_a);
         (void)(*renderer)->render(camera, o, &stats);
@@ -91,7 +91,14 @@ nlohmann::json run_scene(vk::Device& device, const std::string& name, core::Mesh
     vk::RenderStats stats;
     (void)(*renderer)->set_transfer_function(table_a);
     (void)(*renderer)->render(camera, o, &stats);
-    (void)(*renderer)->render(camera, o, &stats);
+    // Medians over five profiled renders.
+    std::vector<double> clear_s, splat_s, accumulate_s;
+    for (int run = 0; run < 5; ++run) {
+      (void)(*renderer)->render(camera, o, &stats);
+      clear_s.push_back(stats.clear_s);
+      splat_s.push_back(stats.splat_s);
+      accumulate_s.push_back(stats.accumulate_s);
+    }
     const gpu::RenderParams params = core::render_params(camera, table_a, o, particles->nodes.size(), 16);
     const core::NodeKernel kernel(*particles, table_a.entries, params);
     std::vector<std::atomic<std::uint64_t>> samples(std::size_t{params.sample_count} * 16);
@@ -108,10 +115,12 @@ nlohmann::json run_scene(vk::Device& device, const std::string& name, core::Mesh
                           }
                         });
     });
-    out["phases_r16"] = {{"clear_s", stats.clear_s}, {"splat_s", stats.splat_s}, {"accumulate_s", stats.accumulate_s},
+    const double clear = bench::Timing{clear_s}.median(), splat = bench::Timing{splat_s}.median(),
+                 accumulate = bench::Timing{accumulate_s}.median();
+    out["phases_r16"] = {{"clear_s", clear}, {"splat_s", splat}, {"accumulate_s", accumulate},
                          {"cpu_baseline_clear_and_splat", cpu.to_json()}};
-    std::cerr << "  phases at R=16: clear " << stats.clear_s << " s, splat " << stats.splat_s << " s, accumulate "
-              << stats.accumulate_s << " s; C++ baseline clear+splat " << cpu.median() << " s\n";
+    std::cerr << "  phases at R=16 (medians of 5): clear " << clear << " s, splat " << splat << " s, accumulate " << accumulate
+              << " s; C++ baseline clear+splat " << cpu.median() << " s\n";
   }
   return out;
 }

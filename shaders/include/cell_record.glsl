@@ -1,0 +1,12 @@
+// Process 2's cell records, their type constant when the mesh has one (cell_type.glsl). Needs
+// `cells` (CellParticleRecord[]).
+#ifndef PBVR_CELL_RECORD_GLSL
+#define PBVR_CELL_RECORD_GLSL
+
+CellParticleRecord cell_record(uint e) {
+  CellParticleRecord r = cells[e];
+  r.type = mesh_cell_type(r.type);
+  return r;
+}
+
+#endif

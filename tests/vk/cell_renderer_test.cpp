@@ -127,6 +127,29 @@ TEST_F(CellRenderer, DeterministicAndTheTfChangeMatchesAFreshRender) {
   EXPECT_NE(r->render(s.camera, seeded, c)->rgba, changed.rgba);
 }
 
+// The passes specialised for a mesh of tetrahedra and the general ones (forced by an unusable
+// record of another type, which has no particles) draw the same image, with either sampler.
+TEST_F(CellRenderer, SpecialisationChangesNoImage) {
+  const Scene s;
+  auto particles = core::build_cell_particles(s.mesh.view(), s.scalar);
+  ASSERT_TRUE(particles.ok());
+  core::CellParticles general = *particles;
+  general.cells.push_back({static_cast<std::uint32_t>(core::vtk_id(core::CellType::line)), 0u, 0.0f, 0.0f, 0.0f, 0u});
+  general.keys.push_back(static_cast<std::uint32_t>(general.keys.size()));
+  general.solid.push_back(0);
+  auto image = [&](const core::CellParticles& p, vk::Sampler sampler) {
+    auto r = vk::CellRenderer::create(device(), p);
+    EXPECT_TRUE(r.ok()) << r.status().message;
+    EXPECT_TRUE((*r)->set_transfer_function(core::tabulate(s.tf)).ok());
+    return *(*r)->render(s.camera, options(s.dt, 4), cells(sampler));
+  };
+  for (vk::Sampler sampler : {vk::Sampler::uniform, vk::Sampler::metropolis}) {
+    const core::Image specialised = image(*particles, sampler), unspecialised = image(general, sampler);
+    EXPECT_EQ(specialised.rgba, unspecialised.rgba) << "sampler " << static_cast<int>(sampler);
+    EXPECT_EQ(specialised.depth, unspecialised.depth);
+  }
+}
+
 // The budget: fewer, larger particles with the same sigma; the image stays close.
 TEST_F(CellRenderer, ParticleBudget) {
   const Scene s;

@@ -6,6 +6,7 @@
 #extension GL_GOOGLE_include_directive : require
 #extension GL_EXT_shader_explicit_arithmetic_types_int64 : require
 #extension GL_EXT_shader_atomic_int64 : require
+#extension GL_KHR_shader_subgroup_arithmetic : require
 
 #include "shared/limits.h"
 #include "shared/records.h"
@@ -62,16 +63,17 @@ void main() {
   uint node = order[pass.item_offset + local];
   NodeRecord n = node_at(node);
   NodeParticleSize size = node_particle_size(n);
-  if (size.status == kAlphaZero) atomicAdd(counters.skipped_alpha, pass.reps_in_pass);
-  if (size.status != kParticleDrawn) return;
-  vec3 color = tf_lookup(n.scalar).rgb;
-  if (params.shading != 0u) color = shade(color, gradients[node].xyz, params.forward);
-  uint payload = pack_color(color);
-  int inline_side = splat_inline_side(pass.reps_in_pass);
-  uint key = keys[node];
-  for (uint k = 0u; k < pass.reps_in_pass; ++k) {
-    NodeParticle p = place_node_particle(n, size, key, pass.repetition_base + k);
-    if (p.status == kParticleDrawn) splat(p.center, p.radius, payload, k, inline_side);
+  if (size.status == kAlphaZero) splat_skipped = pass.reps_in_pass;
+  if (size.status == kParticleDrawn) {
+    vec3 color = tf_lookup(n.scalar).rgb;
+    if (params.shading != 0u) color = shade(color, gradients[node].xyz, params.forward);
+    uint payload = pack_color(color);
+    int inline_side = splat_inline_side(pass.reps_in_pass);
+    uint key = keys[node];
+    for (uint k = 0u; k < pass.reps_in_pass; ++k) {
+      NodeParticle p = place_node_particle(n, size, key, pass.repetition_base + k);
+      if (p.status == kParticleDrawn) splat(p.center, p.radius, payload, k, inline_side);
+    }
   }
   flush_splat_counts();
 }

@@ -78,6 +78,12 @@ PhysicalDeviceInfo describe(VkPhysicalDevice physical, std::uint32_t index) {
   if (!v12.shaderBufferInt64Atomics) info.missing.push_back("shaderBufferInt64Atomics");
   if (!has_extension(physical, VK_KHR_PUSH_DESCRIPTOR_EXTENSION_NAME)) info.missing.push_back(VK_KHR_PUSH_DESCRIPTOR_EXTENSION_NAME);
   if (compute_family(physical) < 0) info.missing.push_back("a compute queue");
+  VkPhysicalDeviceSubgroupProperties subgroup{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_SUBGROUP_PROPERTIES};
+  VkPhysicalDeviceProperties2 props2{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_PROPERTIES_2, &subgroup};
+  vkGetPhysicalDeviceProperties2(physical, &props2);
+  if (!(subgroup.supportedStages & VK_SHADER_STAGE_COMPUTE_BIT) || !(subgroup.supportedOperations & VK_SUBGROUP_FEATURE_ARITHMETIC_BIT)) {
+    info.missing.push_back("subgroup arithmetic in compute shaders");
+  }
   return info;
 }
 

@@ -14,16 +14,24 @@ layout(std430, binding = PBVR_LARGE_BINDING) writeonly buffer LargeQueue { Large
 // the SIMD group, so `particles` of them stay within PBVR_LOOP_BUDGET.
 int splat_inline_side(uint particles) { return max(int(sqrt(float(PBVR_LOOP_BUDGET / max(particles, 1u)))) - 2, 1); }
 
-// What this thread's splats counted, added to the counters once by flush_splat_counts(): an atomic
-// per particle on one address would make the threads queue for it.
+// What this thread's splats counted (and the particles it skipped for zero opacity), added to the
+// counters by flush_splat_counts(), summed over the subgroup first: every thread of a pass adds
+// to the same few addresses, and an atomic per particle, or even per thread, makes the threads
+// (the cores, on a CPU implementation) queue for them. Needs GL_KHR_shader_subgroup_arithmetic.
 uint splat_drawn = 0u;
 uint splat_capped = 0u;
 uint splat_culled = 0u;
+uint splat_skipped = 0u;
 
+// Called by every thread that counted, in the same place.
 void flush_splat_counts() {
-  if (splat_drawn != 0u) atomicAdd(counters.drawn, splat_drawn);
-  if (splat_capped != 0u) atomicAdd(counters.capped, splat_capped);
-  if (splat_culled != 0u) atomicAdd(counters.culled, splat_culled);
+  uint drawn = subgroupAdd(splat_drawn), capped = subgroupAdd(splat_capped);
+  uint culled = subgroupAdd(splat_culled), skipped = subgroupAdd(splat_skipped);
+  if (!subgroupElect()) return;
+  if (drawn != 0u) atomicAdd(counters.drawn, drawn);
+  if (capped != 0u) atomicAdd(counters.capped, capped);
+  if (culled != 0u) atomicAdd(counters.culled, culled);
+  if (skipped != 0u) atomicAdd(counters.skipped_alpha, skipped);
 }
 
 void splat(vec3 center, float radius, uint payload, uint k, int inline_side) {

@@ -14,6 +14,7 @@
 #include "cell_type.glsl"
 
 layout(local_size_x = PBVR_WORKGROUP_SIZE) in;
+#define PBVR_PARAMS_STORAGE
 #include "params.glsl"
 layout(std430, binding = 1) readonly buffer Table { vec4 tf[]; };
 // The node records as pairs of vec4: (x, y, z, scalar), then (measure, dimension, corner_begin,
@@ -60,6 +61,7 @@ vec4 table_entry(uint i) { return tf[i]; }
 void main() {
   uint local = gl_GlobalInvocationID.x;
   if (local >= pass.item_count) return;
+  load_params();
   uint node = order[pass.item_offset + local];
   NodeRecord n = node_at(node);
   NodeParticleSize size = node_particle_size(n);

@@ -58,7 +58,7 @@ core::Result<std::unique_ptr<Projector>> Projector::create(Device& device) {
   PBVR_ASSIGN_OR_RETURN(p->large_splat_, create_compute_pipeline(device, shaders::large_splat, 3, kParamsUniform, sizeof(gpu::PassConstants),
                                                                  std::array{depth_test_constant(device)}));
   PBVR_TRY(p->reserve_large(kLargeInitial));
-  PBVR_ASSIGN_OR_RETURN(p->params_, create_buffer(device, sizeof(gpu::RenderParams), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, MemoryUse::upload));
+  PBVR_ASSIGN_OR_RETURN(p->params_, create_buffer(device, sizeof(gpu::RenderParams), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT | VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, MemoryUse::upload));
   PBVR_ASSIGN_OR_RETURN(p->counters_, create_buffer(device, sizeof(gpu::RenderCounters), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, MemoryUse::readback));
   p->timestamps_ = std::make_unique<Timestamps>(device, 2);
   return p;

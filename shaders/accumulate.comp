@@ -25,6 +25,7 @@ vec4 table_entry(uint i) { return tf[i]; }
 #include "samples.glsl"
 
 void main() {
+  load_params();
   uint index = gl_GlobalInvocationID.y * gl_NumWorkGroups.x * gl_WorkGroupSize.x + gl_GlobalInvocationID.x;
   if (index >= pass.item_count) return;
   uint pixel = pass.item_offset + index;

@@ -28,6 +28,7 @@ vec4 sigma_moment(uint k) { return moments[k]; }
 #include "shared/cell_particle_body.h"
 
 void main() {
+  load_params();
   uint local = gl_GlobalInvocationID.x;
   if (local >= pass.item_count) return;
   uint cell = pass.item_offset + local;

@@ -43,6 +43,7 @@ vec4 sigma_moment(uint k) { return moments[k]; }
 #include "splat.glsl"
 
 void main() {
+  load_params();
   uint particle = gl_GlobalInvocationID.y * gl_NumWorkGroups.x * gl_WorkGroupSize.x + gl_GlobalInvocationID.x;
   if (particle >= dispatch[3]) return;
   // The last run whose offset is <= particle, then the last cell in it whose prefix is.

@@ -29,6 +29,7 @@ vec4 sigma_moment(uint k) { return moments[k]; }
 #include "shared/cell_particle_body.h"
 
 void main() {
+  load_params();
   uint run = gl_GlobalInvocationID.x;
   uint first = run * uint(PBVR_CELL_RUN);
   if (first >= pass.item_count) return;

@@ -22,6 +22,7 @@ layout(push_constant) uniform Push { PassConstants pass; };
 #include "depth_test.glsl"
 
 void main() {
+  load_params();
   LargeParticle q = large[pass.item_offset + gl_WorkGroupID.x];
   Footprint f = footprint(vec3(q.center[0], q.center[1], q.center[2]), q.radius);
   uint64_t value = pack_sample(f.depth, q.payload);

@@ -14,7 +14,6 @@
 #include "cell_type.glsl"
 
 layout(local_size_x = PBVR_WORKGROUP_SIZE) in;
-#define PBVR_PARAMS_STORAGE
 #include "params.glsl"
 layout(std430, binding = 1) readonly buffer Table { vec4 tf[]; };
 // The node records as pairs of vec4: (x, y, z, scalar), then (measure, dimension, corner_begin,

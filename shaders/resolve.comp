@@ -15,6 +15,7 @@ layout(std430, binding = 3) writeonly buffer Depth { float depth[]; };
 layout(push_constant) uniform Push { PassConstants pass; };
 
 void main() {
+  load_params();
   uint index = gl_GlobalInvocationID.y * gl_NumWorkGroups.x * gl_WorkGroupSize.x + gl_GlobalInvocationID.x;
   if (index >= pass.item_count) return;
   uint pixel = pass.item_offset + index;

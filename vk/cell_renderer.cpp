@@ -28,11 +28,11 @@ core::Result<std::unique_ptr<CellRenderer>> CellRenderer::create(Device& device,
   // Specialised for the mesh's cell type, if it has one (update_scalars keeps the cells).
   r->cell_type_ = common_cell_type(std::span(particles.cells));
   const SpecializationConstant cell_type{PBVR_SPEC_CELL_TYPE, r->cell_type_};
-  PBVR_ASSIGN_OR_RETURN(r->count_, create_compute_pipeline(device, shaders::cell_count, 7, kParamsUniform, sizeof(gpu::PassConstants),
+  PBVR_ASSIGN_OR_RETURN(r->count_, create_compute_pipeline(device, shaders::cell_count, 7, sizeof(gpu::PassConstants),
                                                            std::array{cell_type}));
-  PBVR_ASSIGN_OR_RETURN(r->rep_count_, create_compute_pipeline(device, shaders::cell_rep_count, 9, kParamsUniform, sizeof(gpu::PassConstants)));
-  PBVR_ASSIGN_OR_RETURN(r->scan_blocks_, create_compute_pipeline(device, shaders::cell_scan_blocks, 2, 0, sizeof(gpu::PassConstants)));
-  PBVR_ASSIGN_OR_RETURN(r->generate_, create_compute_pipeline(device, shaders::cell_generate, 14, kParamsUniform, sizeof(gpu::PassConstants),
+  PBVR_ASSIGN_OR_RETURN(r->rep_count_, create_compute_pipeline(device, shaders::cell_rep_count, 9, sizeof(gpu::PassConstants)));
+  PBVR_ASSIGN_OR_RETURN(r->scan_blocks_, create_compute_pipeline(device, shaders::cell_scan_blocks, 2, sizeof(gpu::PassConstants)));
+  PBVR_ASSIGN_OR_RETURN(r->generate_, create_compute_pipeline(device, shaders::cell_generate, 14, sizeof(gpu::PassConstants),
                                                                std::array{depth_test_constant(device), cell_type}));
   PBVR_ASSIGN_OR_RETURN(r->nodes_, device_buffer(device, particles.nodes));
   PBVR_ASSIGN_OR_RETURN(r->cells_, device_buffer(device, particles.cells));

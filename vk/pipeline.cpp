@@ -16,7 +16,6 @@ ComputePipeline& ComputePipeline::operator=(ComputePipeline&& other) noexcept {
     layout_ = std::exchange(other.layout_, VK_NULL_HANDLE);
     pipeline_ = std::exchange(other.pipeline_, VK_NULL_HANDLE);
     buffer_count_ = other.buffer_count_;
-    uniform_bindings_ = other.uniform_bindings_;
     push_bytes_ = other.push_bytes_;
   }
   return *this;
@@ -33,8 +32,7 @@ void ComputePipeline::release() {
 }
 
 core::Result<ComputePipeline> create_compute_pipeline(const Device& device, std::span<const std::uint32_t> spirv,
-                                                      std::uint32_t buffer_count, std::uint32_t uniform_bindings,
-                                                      std::uint32_t push_constant_bytes,
+                                                      std::uint32_t buffer_count, std::uint32_t push_constant_bytes,
                                                       std::span<const SpecializationConstant> constants) {
   if (push_constant_bytes > device.caps.max_push_constants) {
     return core::error(core::Code::unsupported, core::cat("push constants of ", push_constant_bytes, " bytes > maxPushConstantsSize ",
@@ -43,11 +41,10 @@ core::Result<ComputePipeline> create_compute_pipeline(const Device& device, std:
   ComputePipeline p;
   p.device_ = device.device;
   p.buffer_count_ = buffer_count;
-  p.uniform_bindings_ = uniform_bindings;
   p.push_bytes_ = push_constant_bytes;
   std::vector<VkDescriptorSetLayoutBinding> bindings(buffer_count);
   for (std::uint32_t b = 0; b < buffer_count; ++b) {
-    bindings[b] = {b, descriptor_type(uniform_bindings, b), 1, VK_SHADER_STAGE_COMPUTE_BIT, nullptr};
+    bindings[b] = {b, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_COMPUTE_BIT, nullptr};
   }
   VkDescriptorSetLayoutCreateInfo set_info{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
   set_info.flags = VK_DESCRIPTOR_SET_LAYOUT_CREATE_PUSH_DESCRIPTOR_BIT_KHR;
@@ -97,7 +94,7 @@ void ComputePipeline::bind(const Device& device, VkCommandBuffer cmd, std::span<
     writes[b] = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
     writes[b].dstBinding = static_cast<std::uint32_t>(b);
     writes[b].descriptorCount = 1;
-    writes[b].descriptorType = descriptor_type(uniform_bindings_, static_cast<std::uint32_t>(b));
+    writes[b].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
     writes[b].pBufferInfo = &infos[b];
   }
   device.push_descriptor_set(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, layout_, 0, static_cast<std::uint32_t>(writes.size()), writes.data());

@@ -1,6 +1,5 @@
-// Compute pipelines from embedded SPIR-V. Every pass binds buffers 0..n-1 through push
-// descriptors (storage buffers, and the render parameters as a uniform buffer) and takes its
-// per-dispatch values as push constants, so nothing else needs a pool.
+// Compute pipelines from embedded SPIR-V. Every pass binds storage buffers 0..n-1 through push
+// descriptors and takes its parameters as push constants, so nothing else needs a pool.
 #pragma once
 
 #include <cstdint>
@@ -13,10 +12,6 @@
 #include "vk/device.h"
 
 namespace pbvr::vk {
-
-// The bindings of a pass that are uniform buffers, as a mask; the others are storage buffers.
-// kParamsUniform: binding 0 holds the RenderParams (shaders/include/params.glsl).
-inline constexpr std::uint32_t kParamsUniform = 1u << 0;
 
 struct SpecializationConstant {
   std::uint32_t id;
@@ -56,7 +51,7 @@ class ComputePipeline {
 
  private:
   friend core::Result<ComputePipeline> create_compute_pipeline(const Device&, std::span<const std::uint32_t>, std::uint32_t,
-                                                                std::uint32_t, std::uint32_t, std::span<const SpecializationConstant>);
+                                                                std::uint32_t, std::span<const SpecializationConstant>);
   void release();
   // Binds the pipeline, the buffers and the constants.
   void bind(const Device& device, VkCommandBuffer cmd, std::span<const Buffer* const> buffers, const void* constants,
@@ -66,19 +61,12 @@ class ComputePipeline {
   VkPipelineLayout layout_ = VK_NULL_HANDLE;
   VkPipeline pipeline_ = VK_NULL_HANDLE;
   std::uint32_t buffer_count_ = 0;
-  std::uint32_t uniform_bindings_ = 0;
   std::uint32_t push_bytes_ = 0;
 };
 
 core::Result<ComputePipeline> create_compute_pipeline(const Device& device, std::span<const std::uint32_t> spirv,
-                                                      std::uint32_t buffer_count, std::uint32_t uniform_bindings,
-                                                      std::uint32_t push_constant_bytes,
+                                                      std::uint32_t buffer_count, std::uint32_t push_constant_bytes,
                                                       std::span<const SpecializationConstant> constants = {});
-
-// The descriptor type of `binding` under a mask of uniform bindings.
-inline VkDescriptorType descriptor_type(std::uint32_t uniform_bindings, std::uint32_t binding) {
-  return (uniform_bindings >> binding & 1u) != 0 ? VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER : VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
-}
 
 // Workgroups needed for `threads` threads of `local_size` each.
 inline std::uint32_t groups_for(std::uint64_t threads, std::uint32_t local_size) {

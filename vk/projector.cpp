@@ -53,12 +53,12 @@ SpecializationConstant depth_test_constant(const Device& device) {
 
 core::Result<std::unique_ptr<Projector>> Projector::create(Device& device) {
   std::unique_ptr<Projector> p(new Projector(device));
-  PBVR_ASSIGN_OR_RETURN(p->accumulate_, create_compute_pipeline(device, shaders::accumulate, 4, kParamsUniform, sizeof(gpu::PassConstants)));
-  PBVR_ASSIGN_OR_RETURN(p->resolve_, create_compute_pipeline(device, shaders::resolve, 4, kParamsUniform, sizeof(gpu::PassConstants)));
-  PBVR_ASSIGN_OR_RETURN(p->large_splat_, create_compute_pipeline(device, shaders::large_splat, 3, kParamsUniform, sizeof(gpu::PassConstants),
+  PBVR_ASSIGN_OR_RETURN(p->accumulate_, create_compute_pipeline(device, shaders::accumulate, 4, sizeof(gpu::PassConstants)));
+  PBVR_ASSIGN_OR_RETURN(p->resolve_, create_compute_pipeline(device, shaders::resolve, 4, sizeof(gpu::PassConstants)));
+  PBVR_ASSIGN_OR_RETURN(p->large_splat_, create_compute_pipeline(device, shaders::large_splat, 3, sizeof(gpu::PassConstants),
                                                                  std::array{depth_test_constant(device)}));
   PBVR_TRY(p->reserve_large(kLargeInitial));
-  PBVR_ASSIGN_OR_RETURN(p->params_, create_buffer(device, sizeof(gpu::RenderParams), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT | VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, MemoryUse::upload));
+  PBVR_ASSIGN_OR_RETURN(p->params_, create_buffer(device, sizeof(gpu::RenderParams), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, MemoryUse::upload));
   PBVR_ASSIGN_OR_RETURN(p->counters_, create_buffer(device, sizeof(gpu::RenderCounters), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, MemoryUse::readback));
   p->timestamps_ = std::make_unique<Timestamps>(device, 2);
   return p;

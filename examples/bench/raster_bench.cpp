@@ -331,13 +331,13 @@ class RasterRenderer {
   static core::Result<std::unique_ptr<RasterRenderer>> create(vk::Device& device, const core::NodeParticles& particles) {
     PBVR_TRY(check_raster_support(device));
     std::unique_ptr<RasterRenderer> r(new RasterRenderer(device));
-    PBVR_ASSIGN_OR_RETURN(r->accumulate_, vk::create_compute_pipeline(device, shaders::accumulate, 4, vk::kParamsUniform, sizeof(gpu::PassConstants)));
-    PBVR_ASSIGN_OR_RETURN(r->resolve_, vk::create_compute_pipeline(device, shaders::resolve, 4, vk::kParamsUniform, sizeof(gpu::PassConstants)));
+    PBVR_ASSIGN_OR_RETURN(r->accumulate_, vk::create_compute_pipeline(device, shaders::accumulate, 4, sizeof(gpu::PassConstants)));
+    PBVR_ASSIGN_OR_RETURN(r->resolve_, vk::create_compute_pipeline(device, shaders::resolve, 4, sizeof(gpu::PassConstants)));
     VkDescriptorSetLayoutBinding bindings[kBufferCount]{};
     for (std::uint32_t b = 0; b < kBufferCount; ++b) {
       // The fragment stage reads only RenderParams (orthographic or not, in covers()).
       const VkShaderStageFlags stages = b == 0 ? VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT : VK_SHADER_STAGE_VERTEX_BIT;
-      bindings[b] = {b, vk::descriptor_type(vk::kParamsUniform, b), 1, stages, nullptr};
+      bindings[b] = {b, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, stages, nullptr};
     }
     VkDescriptorSetLayoutCreateInfo set_info{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
     set_info.flags = VK_DESCRIPTOR_SET_LAYOUT_CREATE_PUSH_DESCRIPTOR_BIT_KHR;
@@ -358,7 +358,7 @@ class RasterRenderer {
     PBVR_ASSIGN_OR_RETURN(r->render_pass_, create_render_pass(device));
     PBVR_ASSIGN_OR_RETURN(r->pipeline_, create_graphics_pipeline(device, layout, r->render_pass_.get()));
 
-    PBVR_ASSIGN_OR_RETURN(r->params_, vk::create_buffer(device, sizeof(gpu::RenderParams), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, vk::MemoryUse::upload));
+    PBVR_ASSIGN_OR_RETURN(r->params_, vk::create_buffer(device, sizeof(gpu::RenderParams), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, vk::MemoryUse::upload));
     PBVR_ASSIGN_OR_RETURN(r->nodes_, device_buffer(device, particles.nodes));
     PBVR_ASSIGN_OR_RETURN(r->corners_, device_buffer(device, particles.corners));
     PBVR_ASSIGN_OR_RETURN(r->cells_, device_buffer(device, particles.cells));
@@ -544,7 +544,7 @@ class RasterRenderer {
       writes[b] = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
       writes[b].dstBinding = b;
       writes[b].descriptorCount = 1;
-      writes[b].descriptorType = vk::descriptor_type(vk::kParamsUniform, b);
+      writes[b].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
       writes[b].pBufferInfo = &infos[b];
     }
     const VkViewport viewport{-constants.margin, -constants.margin, static_cast<float>(extent.width) + 2.0f * constants.margin,

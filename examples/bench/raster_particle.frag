@@ -22,6 +22,7 @@ layout(location = 4) flat in uint v_payload;
 layout(location = 0) out uvec2 sample_value;
 
 void main() {
+  load_params();
   // Framebuffer coordinates are sample coordinates: sample (x, y) has its centre at (x + 1/2, y + 1/2).
   int x = int(gl_FragCoord.x);
   int y = int(gl_FragCoord.y);

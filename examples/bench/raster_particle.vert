@@ -38,6 +38,7 @@ layout(location = 3) flat out ivec4 v_range;  // x0, x1, y0, y1
 layout(location = 4) flat out uint v_payload;
 
 void main() {
+  load_params();
   // No particle: a point outside the clip volume, which is discarded before rasterisation.
   gl_Position = vec4(0.0, 0.0, 2.0, 1.0);
   gl_PointSize = 1.0;

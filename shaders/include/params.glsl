@@ -1,17 +1,12 @@
-// The render parameters (shaders/shared/records.h RenderParams) at binding 0: a uniform buffer
-// (vk::kParamsUniform), so a CPU implementation loads a value once per SIMD group, not per lane;
-// a pass that defines PBVR_PARAMS_STORAGE reads them as a storage buffer instead (node_splat.comp:
-// with them in a uniform buffer, lavapipe 22.3 leaks one JIT-compiled module per process, found
-// by LeakSanitizer).
+// The render parameters (shaders/shared/records.h RenderParams) at binding 0, copied once per
+// thread into a private struct: every pass calls load_params() first in main. A CPU
+// implementation (lavapipe) would otherwise load a value at every use, in a loop over the SIMD
+// lanes. (A uniform buffer was faster than reading the storage buffer at every use, but lavapipe
+// 22.3 leaked JIT-compiled code with it, more with every render of new parameters, found by
+// LeakSanitizer; the private copy is faster than either.)
 #ifndef PBVR_PARAMS_GLSL
 #define PBVR_PARAMS_GLSL
-#ifdef PBVR_PARAMS_STORAGE
-// Read once per thread into a private copy (load_params(), first thing in main), so the shared
-// code's reads of `params` cost no memory access.
 layout(std430, binding = 0) readonly buffer Params { RenderParams stored_params; };
 RenderParams params;
 void load_params() { params = stored_params; }
-#else
-layout(std140, binding = 0) uniform Params { RenderParams params; };
-#endif
 #endif

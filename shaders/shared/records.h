@@ -5,7 +5,8 @@
 #ifndef PBVR_SHADERS_SHARED_RECORDS_H
 #define PBVR_SHADERS_SHARED_RECORDS_H
 
-// One mesh node as the node-particle pass reads it.
+// One mesh node as the node-particle pass reads it (node_splat.comp reads it as two vec4: keep
+// the order).
 struct NodeRecord {
   float x;
   float y;

@@ -54,7 +54,7 @@ TEST_F(VulkanLayer, FillPassWritesEveryWord) {
   constexpr std::uint32_t kCount = 100003;  // not a multiple of the workgroup size
   auto buffer = vk::create_buffer(device(), kCount * 4, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, vk::MemoryUse::device);
   ASSERT_TRUE(buffer.ok()) << buffer.status().message;
-  auto fill = vk::create_compute_pipeline(device(), shaders::fill, 1, 0, 8);
+  auto fill = vk::create_compute_pipeline(device(), shaders::fill, 1, 8);
   ASSERT_TRUE(fill.ok()) << fill.status().message;
   const std::uint32_t push[2] = {kCount, 0xC0FFEEu};
   const vk::Buffer* bindings[] = {&*buffer};

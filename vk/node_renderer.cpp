@@ -28,7 +28,8 @@ std::vector<SpecializationConstant> splat_constants(const Device& device, const 
 core::Result<std::unique_ptr<NodeRenderer>> NodeRenderer::create(Device& device, const core::NodeParticles& particles) {
   std::unique_ptr<NodeRenderer> r(new NodeRenderer());
   PBVR_ASSIGN_OR_RETURN(r->projector_, Projector::create(device));
-  PBVR_ASSIGN_OR_RETURN(r->splat_, create_compute_pipeline(device, shaders::node_splat, 12, sizeof(gpu::PassConstants), splat_constants(device, particles)));
+  PBVR_ASSIGN_OR_RETURN(r->splat_, create_compute_pipeline(device, shaders::node_splat, 12, sizeof(gpu::PassConstants),
+                                                           splat_constants(device, particles)));
   PBVR_ASSIGN_OR_RETURN(r->nodes_, device_buffer(device, particles.nodes));
   PBVR_ASSIGN_OR_RETURN(r->corners_, device_buffer(device, particles.corners));
   PBVR_ASSIGN_OR_RETURN(r->cells_, device_buffer(device, particles.cells));

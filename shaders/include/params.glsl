@@ -3,7 +3,7 @@
 // implementation (lavapipe) would otherwise load a value at every use, in a loop over the SIMD
 // lanes. (A uniform buffer was faster than reading the storage buffer at every use, but lavapipe
 // 22.3 leaked JIT-compiled code with it, more with every render of new parameters, found by
-// LeakSanitizer; the private copy is faster than either.)
+// LeakSanitizer; in node_splat the private copy measured faster than either.)
 #ifndef PBVR_PARAMS_GLSL
 #define PBVR_PARAMS_GLSL
 layout(std430, binding = 0) readonly buffer Params { RenderParams stored_params; };

@@ -51,10 +51,10 @@ struct CellCount {
   uint pad;
 };
 
-// Everything a render pass needs besides buffers: camera, image, method parameters. Passes read
-// it as a uniform buffer (shaders/include/params.glsl): every thread reads the same values, which
-// a CPU implementation then loads once per SIMD group, not once per lane. Its layout is std140's
-// and C++'s alike: each vec3 starts at a multiple of 16 bytes and is followed by a scalar.
+// Everything a render pass needs besides buffers: camera, image, method parameters. Passes copy
+// it once per thread from a storage buffer (shaders/include/params.glsl). Its layout is std430's
+// (and std140's) and C++'s alike: each vec3 starts at a multiple of 16 bytes and is followed by a
+// scalar.
 struct RenderParams {
   vec3 eye;
   float tan_half_fovy;     // perspective

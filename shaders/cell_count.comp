@@ -3,7 +3,7 @@
 // samplers need (shared/cell_particle_body.h count_cell). One thread per cell.
 #extension GL_GOOGLE_include_directive : require
 #extension GL_EXT_shader_explicit_arithmetic_types_int64 : require
-
+#extension GL_EXT_buffer_reference : require
 #include "shared/limits.h"
 #include "shared/records.h"
 #include "method.glsl"
@@ -12,16 +12,13 @@
 layout(local_size_x = PBVR_WORKGROUP_SIZE) in;
 #include "params.glsl"
 layout(std430, binding = 1) readonly buffer Table { vec4 tf[]; };
-layout(std430, binding = 2) readonly buffer Nodes { NodeRecord nodes[]; };
-layout(std430, binding = 3) readonly buffer Cells { CellParticleRecord cells[]; };
-#include "cell_record.glsl"
-layout(std430, binding = 4) readonly buffer Connectivity { uint connectivity[]; };
-layout(std430, binding = 5) writeonly buffer Counts { CellCount counts[]; };
-layout(std430, binding = 6) readonly buffer Moments { vec4 moments[]; };
+layout(std430, binding = 2) readonly buffer Moments { vec4 moments[]; };
 layout(push_constant) uniform Push { PassConstants pass; };
+// Reads the nodes, cells and connectivity, writes the counts.
+#include "arrays.glsl"
+#include "cell_record.glsl"
 
-NodeRecord node_at(uint i) { return nodes[i]; }
-uint connectivity_at(uint k) { return connectivity[k]; }
+NodeRecord node_at(uint i) { return node_record_at(i); }
 vec4 table_entry(uint i) { return tf[i]; }
 vec4 sigma_moment(uint k) { return moments[k]; }
 
@@ -33,5 +30,5 @@ void main() {
   uint local = gl_GlobalInvocationID.x;
   if (local >= pass.item_count) return;
   uint cell = pass.item_offset + local;
-  counts[cell] = count_cell(cell_record(cell));
+  count_element(cell).value = count_cell(cell_record(cell));
 }

@@ -6,6 +6,7 @@
 // so no lane idles on empty cells.
 #extension GL_GOOGLE_include_directive : require
 #extension GL_EXT_shader_explicit_arithmetic_types_int64 : require
+#extension GL_EXT_buffer_reference : require
 #extension GL_EXT_shader_atomic_int64 : require
 #extension GL_KHR_shader_subgroup_arithmetic : require
 
@@ -17,23 +18,17 @@
 layout(local_size_x = PBVR_WORKGROUP_SIZE) in;
 #include "params.glsl"
 layout(std430, binding = 1) readonly buffer Table { vec4 tf[]; };
-layout(std430, binding = 2) readonly buffer Nodes { NodeRecord nodes[]; };
-layout(std430, binding = 3) readonly buffer Cells { CellParticleRecord cells[]; };
-#include "cell_record.glsl"
-layout(std430, binding = 4) readonly buffer Connectivity { uint connectivity[]; };
-layout(std430, binding = 5) readonly buffer Counts { CellCount counts[]; };
-layout(std430, binding = 6) readonly buffer Prefix { uint prefix[]; };
-layout(std430, binding = 7) readonly buffer Blocks { uint blocks[]; };
-layout(std430, binding = 8) readonly buffer Dispatch { uint dispatch[4]; };
-layout(std430, binding = 9) buffer Samples { uint64_t samples[]; };
-layout(std430, binding = 10) buffer Counters { RenderCounters counters; };
-layout(std430, binding = 11) readonly buffer Moments { vec4 moments[]; };
-layout(std430, binding = 12) readonly buffer Keys { uint keys[]; };  // random key per cell
+layout(std430, binding = 2) readonly buffer Dispatch { uint dispatch[4]; };
+layout(std430, binding = 3) buffer Samples { uint64_t samples[]; };
+layout(std430, binding = 4) buffer Counters { RenderCounters counters; };
+layout(std430, binding = 5) readonly buffer Moments { vec4 moments[]; };
 layout(push_constant) uniform Push { PassConstants pass; };
-#define PBVR_LARGE_BINDING 13
+#define PBVR_LARGE_BINDING 6
+// Reads the nodes, cells, connectivity, counts, prefixes, run offsets and cell keys.
+#include "arrays.glsl"
+#include "cell_record.glsl"
 
-NodeRecord node_at(uint i) { return nodes[i]; }
-uint connectivity_at(uint k) { return connectivity[k]; }
+NodeRecord node_at(uint i) { return node_record_at(i); }
 vec4 table_entry(uint i) { return tf[i]; }
 vec4 sigma_moment(uint k) { return moments[k]; }
 
@@ -51,23 +46,23 @@ void main() {
   uint lo = 0u, hi = run_count - 1u;
   while (lo < hi) {
     uint mid = (lo + hi + 1u) / 2u;
-    if (blocks[mid] <= particle) lo = mid;
+    if (block_element(mid).value <= particle) lo = mid;
     else hi = mid - 1u;
   }
   uint run = lo;
-  uint local = particle - blocks[run];
+  uint local = particle - block_element(run).value;
   uint first = run * uint(PBVR_CELL_RUN);
   lo = first;
   hi = min(first + uint(PBVR_CELL_RUN), pass.item_count) - 1u;
   while (lo < hi) {
     uint mid = (lo + hi + 1u) / 2u;
-    if (prefix[mid] <= local) lo = mid;
+    if (prefix_element(mid).value <= local) lo = mid;
     else hi = mid - 1u;
   }
   uint cell = lo;
-  uint index = local - prefix[cell];
+  uint index = local - prefix_element(cell).value;
   CellParticleRecord rec = cell_record(cell);
-  CellParticle p = cell_particle(load_cell(rec), rec, counts[cell], keys[cell], pass.repetition_base, index);
+  CellParticle p = cell_particle(load_cell(rec), rec, count_element(cell).value, key_at(cell), pass.repetition_base, index);
   splat(p.center, params.cell_radius, pack_color(tf_lookup(p.scalar).rgb), pass.sample_buffer, splat_inline_side(1u));
   flush_splat_counts();
 }

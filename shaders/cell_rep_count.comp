@@ -4,6 +4,7 @@
 // one thread per run; the run's total goes to `blocks`.
 #extension GL_GOOGLE_include_directive : require
 #extension GL_EXT_shader_explicit_arithmetic_types_int64 : require
+#extension GL_EXT_buffer_reference : require
 #extension GL_EXT_shader_atomic_int64 : require
 
 #include "shared/limits.h"
@@ -13,17 +14,13 @@
 layout(local_size_x = PBVR_WORKGROUP_SIZE) in;
 #include "params.glsl"
 layout(std430, binding = 1) readonly buffer Table { vec4 tf[]; };
-layout(std430, binding = 2) readonly buffer Nodes { NodeRecord nodes[]; };
-layout(std430, binding = 3) readonly buffer Counts { CellCount counts[]; };
-layout(std430, binding = 4) writeonly buffer Prefix { uint prefix[]; };
-layout(std430, binding = 5) writeonly buffer Blocks { uint blocks[]; };
-layout(std430, binding = 6) buffer Counters { RenderCounters counters; };
-layout(std430, binding = 7) readonly buffer Moments { vec4 moments[]; };
-layout(std430, binding = 8) readonly buffer Keys { uint keys[]; };  // random key per cell
+layout(std430, binding = 2) buffer Counters { RenderCounters counters; };
+layout(std430, binding = 3) readonly buffer Moments { vec4 moments[]; };
 layout(push_constant) uniform Push { PassConstants pass; };
+// Reads the counts and the key of each cell's random stream, writes the prefixes and run totals.
+#include "arrays.glsl"
 
-NodeRecord node_at(uint i) { return nodes[i]; }
-uint connectivity_at(uint k) { return 0u; }
+NodeRecord node_at(uint i) { return node_record_at(i); }
 vec4 table_entry(uint i) { return tf[i]; }
 vec4 sigma_moment(uint k) { return moments[k]; }
 
@@ -38,13 +35,13 @@ void main() {
   uint end = min(first + uint(PBVR_CELL_RUN), pass.item_count);
   uint total = 0u;
   for (uint cell = first; cell < end; ++cell) {
-    prefix[cell] = total;
-    CellCount count = counts[cell];
+    prefix_element(cell).value = total;
+    CellCount count = count_element(cell).value;
     if (count.sigma_volume > 0.0) {
-      uint n = cell_particle_count(count, keys[cell], pass.repetition_base);
+      uint n = cell_particle_count(count, key_at(cell), pass.repetition_base);
       if (n == params.max_per_cell) atomicAdd(counters.capped, uint64_t(1u));
       total += n;
     }
   }
-  blocks[run] = total;
+  block_element(run).value = total;
 }

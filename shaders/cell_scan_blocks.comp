@@ -4,15 +4,17 @@
 // dispatch of step 3.
 #extension GL_GOOGLE_include_directive : require
 #extension GL_EXT_shader_explicit_arithmetic_types_int64 : require
-
+#extension GL_EXT_buffer_reference : require
 #include "shared/limits.h"
 #include "shared/records.h"
 
 layout(local_size_x = PBVR_SCAN_SIZE) in;
-layout(std430, binding = 0) buffer Blocks { uint blocks[]; };
-// (groups x, groups y, 1, particles): the dispatch of cell_generate.comp and its particle count.
-layout(std430, binding = 1) writeonly buffer Dispatch { uint dispatch[4]; };
+// (groups x, groups y, 1, particles): the dispatch of cell_generate.comp and its particle count,
+// below 2^32 (vk::CellRenderer bounds the cells and the particles per repetition).
+layout(std430, binding = 0) writeonly buffer Dispatch { uint dispatch[4]; };
 layout(push_constant) uniform Push { PassConstants pass; };
+// The block totals, turned into offsets in place.
+#include "arrays.glsl"
 
 #include "scan.glsl"
 
@@ -22,12 +24,13 @@ void main() {
   uint begin = gl_LocalInvocationID.x * per_thread;
   uint end = min(begin + per_thread, pass.item_count);
   uint run = 0u;
-  for (uint b = begin; b < end; ++b) run += blocks[b];
+  for (uint b = begin; b < end; ++b) run += block_element(b).value;
   uint total;
   uint offset = workgroup_exclusive_scan(run, total);
   for (uint b = begin; b < end; ++b) {
-    uint value = blocks[b];
-    blocks[b] = offset;
+    UintElement block = block_element(b);
+    uint value = block.value;
+    block.value = offset;
     offset += value;
   }
   if (gl_LocalInvocationID.x == 0u) {

@@ -7,6 +7,7 @@
 #extension GL_EXT_shader_explicit_arithmetic_types_int64 : require
 #extension GL_EXT_shader_atomic_int64 : require
 #extension GL_KHR_shader_subgroup_arithmetic : require
+#extension GL_EXT_buffer_reference : require
 
 #include "shared/limits.h"
 #include "shared/records.h"
@@ -16,40 +17,34 @@
 layout(local_size_x = PBVR_WORKGROUP_SIZE) in;
 #include "params.glsl"
 layout(std430, binding = 1) readonly buffer Table { vec4 tf[]; };
-// The node records as pairs of vec4: (x, y, z, scalar), then (measure, dimension, corner_begin,
-// corner_count) as bits. A CPU implementation loads a vector in one loop over the SIMD lanes, a
-// struct field by field, a loop each.
-layout(std430, binding = 2) readonly buffer Nodes { vec4 node_words[]; };
-layout(std430, binding = 3) readonly buffer Corners { CornerRecord corners[]; };
-layout(std430, binding = 4) readonly buffer Cells { CellRecord cells[]; };
-layout(std430, binding = 5) readonly buffer Connectivity { uint connectivity[]; };
-layout(std430, binding = 6) buffer Samples { uint64_t samples[]; };
-layout(std430, binding = 7) buffer Counters { RenderCounters counters; };
-layout(std430, binding = 8) readonly buffer Gradients { vec4 gradients[]; };
-// The key of each node's random stream (its index, or its global id on a rank of a distributed run).
-layout(std430, binding = 9) readonly buffer Keys { uint keys[]; };
+layout(std430, binding = 2) buffer Samples { uint64_t samples[]; };
+layout(std430, binding = 3) buffer Counters { RenderCounters counters; };
 layout(push_constant) uniform Push { PassConstants pass; };
-#define PBVR_LARGE_BINDING 10
-// The nodes in the order this pass visits them (core::NodeParticles::order).
-layout(std430, binding = 11) readonly buffer Order { uint order[]; };
+#define PBVR_LARGE_BINDING 4
+// The mesh arrays (arrays.glsl): the node records, read as pairs of vec4 (x, y, z, scalar), then
+// (measure, dimension, corner_begin, corner_count) as bits: a CPU implementation loads a vector
+// in one loop over the SIMD lanes, a struct field by field, a loop each; the nodes' shares of
+// their cells (corners), the cells, the connectivity, the gradients, the key of each node's
+// random stream (its index, or its global id on a rank of a distributed run), and the nodes in
+// the order this pass visits them (core::NodeParticles::order).
+#include "arrays.glsl"
 
 NodeRecord node_at(uint i) {
-  vec4 a = node_words[2u * i];
-  uvec4 b = floatBitsToUint(node_words[2u * i + 1u]);
+  NodeWords w = node_words_at(i);
+  vec4 a = w.words[0];
+  uvec4 b = floatBitsToUint(w.words[1]);
   return NodeRecord(a.x, a.y, a.z, a.w, uintBitsToFloat(b.x), b.y, b.z, b.w);
 }
-vec3 node_xyz(uint i) { return node_words[2u * i].xyz; }
-CornerRecord corner_at(uint c) { return corners[c]; }
+vec3 node_xyz(uint i) { return node_words_at(i).words[0].xyz; }
 // With one cell type whose cells list their nodes in order (cell e's at e n, n = kMeshCellNodes;
 // vk/node_renderer.cpp), no cell record is read.
 layout(constant_id = PBVR_SPEC_CELL_NODES) const uint kMeshCellNodes = 0u;
 CellRecord cell_at(uint e) {
   if (kMeshCellNodes != 0u) return CellRecord(kMeshCellType, e * kMeshCellNodes);
-  CellRecord c = cells[e];
+  CellRecord c = cell_record_at(e);
   c.type = mesh_cell_type(c.type);
   return c;
 }
-uint connectivity_at(uint k) { return connectivity[k]; }
 vec4 table_entry(uint i) { return tf[i]; }
 
 #include "shared/table_body.h"
@@ -61,16 +56,16 @@ void main() {
   uint local = gl_GlobalInvocationID.x;
   if (local >= pass.item_count) return;
   load_params();
-  uint node = order[pass.item_offset + local];
+  uint node = order_at(pass.item_offset + local);
   NodeRecord n = node_at(node);
   NodeParticleSize size = node_particle_size(n);
   if (size.status == kAlphaZero) splat_skipped = pass.reps_in_pass;
   if (size.status == kParticleDrawn) {
     vec3 color = tf_lookup(n.scalar).rgb;
-    if (params.shading != 0u) color = shade(color, gradients[node].xyz, params.forward);
+    if (params.shading != 0u) color = shade(color, gradient_at(node).xyz, params.forward);
     uint payload = pack_color(color);
     int inline_side = splat_inline_side(pass.reps_in_pass);
-    uint key = keys[node];
+    uint key = key_at(node);
     for (uint k = 0u; k < pass.reps_in_pass; ++k) {
       NodeParticle p = place_node_particle(n, size, key, pass.repetition_base + k);
       if (p.status == kParticleDrawn) splat(p.center, p.radius, payload, k, inline_side);

@@ -4,6 +4,7 @@ add_library(pbvr_vk STATIC
   status.cpp
   device.cpp
   buffer.cpp
+  array.cpp
   commands.cpp
   pipeline.cpp
   image.cpp

@@ -8,6 +8,9 @@
 
 namespace pbvr::vk {
 
+std::string mib(std::uint64_t bytes) {
+  return bytes >= (std::uint64_t{1} << 20) ? core::cat(bytes >> 20, " MiB") : core::cat(bytes, " bytes");
+}
 Buffer::Buffer(Buffer&& other) noexcept { *this = std::move(other); }
 
 Buffer& Buffer::operator=(Buffer&& other) noexcept {
@@ -17,6 +20,7 @@ Buffer& Buffer::operator=(Buffer&& other) noexcept {
     memory = std::exchange(other.memory, VK_NULL_HANDLE);
     mapped = std::exchange(other.mapped, nullptr);
     bytes = std::exchange(other.bytes, 0);
+    address = std::exchange(other.address, 0);
     device_ = std::exchange(other.device_, VK_NULL_HANDLE);
   }
   return *this;
@@ -39,8 +43,8 @@ core::Result<Buffer> create_buffer(const Device& device, VkDeviceSize bytes, VkB
   if (bytes == 0) bytes = 16;  // Vulkan forbids empty buffers; an empty mesh still binds one
   if ((usage & VK_BUFFER_USAGE_STORAGE_BUFFER_BIT) && bytes > device.caps.max_storage_buffer_range) {
     return core::error(core::Code::unsupported,
-                       core::cat("storage buffer of ", bytes >> 20, " MiB > maxStorageBufferRange ",
-                                 device.caps.max_storage_buffer_range >> 20, " MiB of ", device.info.name));
+                       core::cat("storage buffer of ", mib(bytes), " > maxStorageBufferRange ",
+                                 mib(device.caps.max_storage_buffer_range), " of ", device.info.name));
   }
   Buffer buffer;
   buffer.device_ = device.device;
@@ -68,8 +72,20 @@ core::Result<Buffer> create_buffer(const Device& device, VkDeviceSize bytes, VkB
   VkMemoryAllocateInfo alloc{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
   alloc.allocationSize = req.size;
   alloc.memoryTypeIndex = type;
-  PBVR_VK_TRY(vkAllocateMemory(device.device, &alloc, nullptr, &buffer.memory));
+  VkMemoryAllocateFlagsInfo flags{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_FLAGS_INFO};
+  flags.flags = VK_MEMORY_ALLOCATE_DEVICE_ADDRESS_BIT;
+  if (usage & VK_BUFFER_USAGE_SHADER_DEVICE_ADDRESS_BIT) alloc.pNext = &flags;
+  if (const VkResult r = vkAllocateMemory(device.device, &alloc, nullptr, &buffer.memory); r != VK_SUCCESS) {
+    return core::error(r == VK_ERROR_OUT_OF_HOST_MEMORY || r == VK_ERROR_OUT_OF_DEVICE_MEMORY ? core::Code::out_of_memory
+                                                                                             : core::Code::device_error,
+                       core::cat("allocating ", mib(req.size), " of memory on ", device.info.name, ": ", result_name(r)));
+  }
   PBVR_VK_TRY(vkBindBufferMemory(device.device, buffer.handle, buffer.memory, 0));
+  if (usage & VK_BUFFER_USAGE_SHADER_DEVICE_ADDRESS_BIT) {
+    VkBufferDeviceAddressInfo address{VK_STRUCTURE_TYPE_BUFFER_DEVICE_ADDRESS_INFO};
+    address.buffer = buffer.handle;
+    buffer.address = vkGetBufferDeviceAddress(device.device, &address);
+  }
   VkPhysicalDeviceMemoryProperties props{};
   vkGetPhysicalDeviceMemoryProperties(device.physical, &props);
   if (props.memoryTypes[type].propertyFlags & VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT) {

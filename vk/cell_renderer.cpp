@@ -26,29 +26,47 @@ double seconds_since(std::chrono::steady_clock::time_point start) {
 core::Result<std::unique_ptr<CellRenderer>> CellRenderer::create(Device& device, const core::CellParticles& particles) {
   std::unique_ptr<CellRenderer> r(new CellRenderer());
   PBVR_ASSIGN_OR_RETURN(r->projector_, Projector::create(device));
-  // Specialised for the mesh's cell type, if it has one (update_scalars keeps the cells).
-  r->cell_type_ = common_cell_type(std::span(particles.cells));
-  const SpecializationConstant cell_type{PBVR_SPEC_CELL_TYPE, r->cell_type_};
-  PBVR_ASSIGN_OR_RETURN(r->count_, create_compute_pipeline(device, shaders::cell_count, 7, sizeof(gpu::PassConstants),
-                                                           std::array{cell_type}));
-  PBVR_ASSIGN_OR_RETURN(r->rep_count_, create_compute_pipeline(device, shaders::cell_rep_count, 9, sizeof(gpu::PassConstants)));
-  PBVR_ASSIGN_OR_RETURN(r->scan_blocks_, create_compute_pipeline(device, shaders::cell_scan_blocks, 2, sizeof(gpu::PassConstants)));
-  PBVR_ASSIGN_OR_RETURN(r->generate_, create_compute_pipeline(device, shaders::cell_generate, 14, sizeof(gpu::PassConstants),
-                                                               std::array{depth_test_constant(device), cell_type}));
-  PBVR_ASSIGN_OR_RETURN(r->nodes_, device_buffer(device, particles.nodes));
-  PBVR_ASSIGN_OR_RETURN(r->cells_, device_buffer(device, particles.cells));
-  PBVR_ASSIGN_OR_RETURN(r->connectivity_, device_buffer(device, particles.connectivity));
-  PBVR_ASSIGN_OR_RETURN(r->keys_, device_buffer(device, particles.keys));
-  PBVR_ASSIGN_OR_RETURN(r->counts_, create_buffer(device, particles.cells.size() * sizeof(gpu::CellCount),
-                                                  VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, MemoryUse::device));
   r->cell_count_ = particles.cells.size();
+  // Bounds that keep a repetition's particles below 2^32 (cell_scan_blocks.comp): at most
+  // kMaxCellParticles expected, plus one for each cell by the randomised rounding.
+  if (r->cell_count_ > kMaxCells) {
+    return error(Code::unsupported, cat(r->cell_count_, " cells in one cell-mode renderer, more than ", kMaxCells,
+                                        ": split the mesh over ranks (mpirun pbvr render) or use the node mode"));
+  }
   const std::uint64_t runs = (r->cell_count_ + PBVR_CELL_RUN - 1) / PBVR_CELL_RUN;
-  if (runs > std::uint64_t{device.caps.max_workgroup_count[0]} * PBVR_WORKGROUP_SIZE || r->cell_count_ > 0xFFFFFFFFu) {
+  if (runs > std::uint64_t{device.caps.max_workgroup_count[0]} * PBVR_WORKGROUP_SIZE) {
     return error(Code::unsupported, cat(r->cell_count_, " cells exceed one count dispatch (", device.caps.max_workgroup_count[0], " x ",
                                         PBVR_WORKGROUP_SIZE, " x ", PBVR_CELL_RUN, ")"));
   }
-  PBVR_ASSIGN_OR_RETURN(r->prefix_, create_buffer(device, r->cell_count_ * 4, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, MemoryUse::device));
-  PBVR_ASSIGN_OR_RETURN(r->blocks_, create_buffer(device, runs * 4, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, MemoryUse::device));
+  PBVR_ASSIGN_OR_RETURN(r->nodes_, device_array(device, "node records", std::span(particles.nodes)));
+  PBVR_ASSIGN_OR_RETURN(r->cells_, device_array(device, "cell records", std::span(particles.cells)));
+  PBVR_ASSIGN_OR_RETURN(r->connectivity_, device_array(device, "connectivity", std::span(particles.connectivity)));
+  PBVR_ASSIGN_OR_RETURN(r->keys_, device_array(device, "cell keys", std::span(particles.keys)));
+  PBVR_ASSIGN_OR_RETURN(r->counts_, create_array(device, "cell counts", r->cell_count_, sizeof(gpu::CellCount)));
+  PBVR_ASSIGN_OR_RETURN(r->prefix_, create_array(device, "cell prefixes", r->cell_count_, sizeof(std::uint32_t)));
+  PBVR_ASSIGN_OR_RETURN(r->blocks_, create_array(device, "run offsets", runs, sizeof(std::uint32_t)));
+  std::array<const DeviceArray*, PBVR_ARRAY_SLOTS> slots{};
+  slots[PBVR_ARRAY_NODES] = &r->nodes_;
+  slots[PBVR_ARRAY_CELLS] = &r->cells_;
+  slots[PBVR_ARRAY_CONNECTIVITY] = &r->connectivity_;
+  slots[PBVR_ARRAY_KEYS] = &r->keys_;
+  slots[PBVR_ARRAY_COUNTS] = &r->counts_;
+  slots[PBVR_ARRAY_PREFIX] = &r->prefix_;
+  slots[PBVR_ARRAY_BLOCKS] = &r->blocks_;
+  PBVR_ASSIGN_OR_RETURN(r->arrays_, ArrayTable::create(device, slots));
+  // Specialised for the mesh's cell type, if it has one (update_scalars keeps the cells), and
+  // for the arrays.
+  r->cell_type_ = common_cell_type(std::span(particles.cells));
+  const auto [segmented, segment_log2] = r->arrays_.constants();
+  const SpecializationConstant cell_type{PBVR_SPEC_CELL_TYPE, r->cell_type_};
+  PBVR_ASSIGN_OR_RETURN(r->count_, create_compute_pipeline(device, shaders::cell_count, 3, sizeof(gpu::PassConstants),
+                                                           std::array{cell_type, segmented, segment_log2}));
+  PBVR_ASSIGN_OR_RETURN(r->rep_count_, create_compute_pipeline(device, shaders::cell_rep_count, 4, sizeof(gpu::PassConstants),
+                                                               std::array{segmented, segment_log2}));
+  PBVR_ASSIGN_OR_RETURN(r->scan_blocks_, create_compute_pipeline(device, shaders::cell_scan_blocks, 1, sizeof(gpu::PassConstants),
+                                                                 std::array{segmented, segment_log2}));
+  PBVR_ASSIGN_OR_RETURN(r->generate_, create_compute_pipeline(device, shaders::cell_generate, 7, sizeof(gpu::PassConstants),
+                                                              std::array{depth_test_constant(device), cell_type, segmented, segment_log2}));
   PBVR_ASSIGN_OR_RETURN(r->dispatch_, create_buffer(device, 16, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT,
                                                     MemoryUse::device));
   r->cell_field_ = particles.cell_field;
@@ -80,9 +98,11 @@ core::Status CellRenderer::count(const gpu::RenderParams& params, double* second
   std::memcpy(projector_->params().mapped, &params, sizeof params);
   const auto& table = projector_->table();
   PBVR_ASSIGN_OR_RETURN(moments_, device_buffer(projector_->device(), core::sigma_moments(table.entries, table.lo, table.hi, params.dt)));
-  const Buffer* buffers[] = {&projector_->params(), &projector_->table_buffer(), &nodes_, &cells_, &connectivity_, &counts_, &moments_};
+  const Buffer* buffers[] = {&projector_->params(), &projector_->table_buffer(), &moments_};
+  gpu::PassConstants pass{};
+  arrays_.fill(pass);
   PBVR_TRY(submit_and_wait(projector_->device(), [&](VkCommandBuffer cmd) {
-    dispatch_items(projector_->device(), cmd, count_, buffers, gpu::PassConstants{}, cell_count_);
+    dispatch_items(projector_->device(), cmd, count_, buffers, pass, cell_count_);
     compute_barrier(cmd);
   }));
   std::vector<gpu::CellCount> counts(cell_count_);
@@ -102,6 +122,10 @@ core::Result<core::Image> CellRenderer::render(const core::Camera& camera, const
     return error(Code::invalid_argument, "the cell mode needs a particle radius (--radius or --radius-pixels > 0)");
   }
   if (cells.max_per_cell < 1) return error(Code::invalid_argument, "max_per_cell must be at least 1");
+  if (cells.max_particles > kMaxCellParticles) {
+    return error(Code::invalid_argument, cat("--max-particles ", cells.max_particles, " is more than the ", kMaxCellParticles,
+                                             " particles per repetition one renderer draws"));
+  }
   PBVR_TRY(projector_->prepare(camera, options));
   gpu::RenderParams params = core::render_params(camera, projector_->table(), options);
   params.sampler_kind = static_cast<std::uint32_t>(cells.sampler);
@@ -124,21 +148,21 @@ core::Result<core::Image> CellRenderer::render(const core::Camera& camera, const
     expected = most;
   }
   params.cell_radius = static_cast<float>(radius);
-  const Buffer* count_buffers[] = {&projector_->params(), &projector_->table_buffer(), &nodes_, &counts_, &prefix_, &blocks_,
-                                   &projector_->counters(), &moments_, &keys_};
-  const Buffer* scan_buffers[] = {&blocks_, &dispatch_};
-  const Buffer* generate_buffers[] = {&projector_->params(), &projector_->table_buffer(), &nodes_, &cells_, &connectivity_,
-                                      &counts_, &prefix_, &blocks_, &dispatch_, &projector_->samples(), &projector_->counters(),
-                                      &moments_, &keys_, &projector_->large_queue()};
+  const Buffer* count_buffers[] = {&projector_->params(), &projector_->table_buffer(), &projector_->counters(), &moments_};
+  const Buffer* scan_buffers[] = {&dispatch_};
+  const Buffer* generate_buffers[] = {&projector_->params(), &projector_->table_buffer(), &dispatch_, &projector_->samples(),
+                                      &projector_->counters(), &moments_, &projector_->large_queue()};
   const auto cell_total = static_cast<std::uint32_t>(cell_count_);
   const auto runs = static_cast<std::uint32_t>((cell_count_ + PBVR_CELL_RUN - 1) / PBVR_CELL_RUN);
   Device& device = projector_->device();
   auto image = projector_->run(camera, options, params, [&](VkCommandBuffer cmd, const gpu::PassConstants& pass) {
     for (std::uint32_t b = 0; b < pass.reps_in_pass; ++b) {
-      const gpu::PassConstants rep{pass.repetition_base + b, pass.reps_in_pass, 0, cell_total, b};
+      gpu::PassConstants rep{pass.repetition_base + b, pass.reps_in_pass, 0, cell_total, b};
+      arrays_.fill(rep);
       rep_count_.dispatch(device, cmd, count_buffers, &rep, sizeof rep, groups_for(runs, PBVR_WORKGROUP_SIZE));
       compute_barrier(cmd);
-      const gpu::PassConstants scan{0, 0, 0, runs, 0};
+      gpu::PassConstants scan{0, 0, 0, runs, 0};
+      arrays_.fill(scan);
       scan_blocks_.dispatch(device, cmd, scan_buffers, &scan, sizeof scan, 1);
       compute_barrier(cmd);
       generate_.dispatch_indirect(device, cmd, generate_buffers, &rep, sizeof rep, dispatch_);

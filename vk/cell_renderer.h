@@ -13,6 +13,7 @@
 
 #include "core/color/transfer_function.h"
 #include "core/particles/cell_particles.h"
+#include "vk/array.h"
 #include "vk/node_renderer.h"
 #include "vk/projector.h"
 
@@ -25,12 +26,17 @@ enum class Sampler : std::uint32_t { uniform = 0, metropolis = 1, rejection = 2 
 // would only cost: zoomed far in, the radius of 1 pixel makes cells hold millions).
 inline constexpr double kAutoParticlesPerSample = 16.0;
 
+// One renderer's bounds: cell_scan_blocks.comp counts a repetition's particles in 32 bits, and
+// they number at most the expected count (the budget) plus one per cell (randomised rounding).
+inline constexpr std::uint64_t kMaxCells = std::uint64_t{1} << 30;
+inline constexpr std::uint64_t kMaxCellParticles = std::uint64_t{1} << 31;
+
 struct CellSettings {
   Sampler sampler = Sampler::uniform;
   double radius = 0.0;         // world units; 0: radius_pixels
   double radius_pixels = 1.0;  // the particle's radius in pixels at the camera's focal distance
   // Per repetition; 0: kAutoParticlesPerSample per sample of the image. Above it the radius
-  // grows so that sigma = rho pi r^2 holds with fewer particles.
+  // grows so that sigma = rho pi r^2 holds with fewer particles. At most kMaxCellParticles.
   std::uint64_t max_particles = 0;
   std::uint32_t max_per_cell = 1u << 16;
   // Distributed rendering (collective): the sum over all ranks of this rank's value, so that the
@@ -67,7 +73,9 @@ class CellRenderer {
 
   std::unique_ptr<Projector> projector_;
   ComputePipeline count_, rep_count_, scan_blocks_, generate_;
-  Buffer nodes_, cells_, connectivity_, counts_, prefix_, blocks_, dispatch_, moments_, keys_;
+  DeviceArray nodes_, cells_, connectivity_, counts_, prefix_, blocks_, keys_;
+  ArrayTable arrays_;
+  Buffer dispatch_, moments_;
   std::uint64_t cell_count_ = 0;
   std::uint32_t cell_type_ = 0;  // the passes' specialisation: the cells' one VTK type, or 0
   bool cell_field_ = false;

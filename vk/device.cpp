@@ -1,6 +1,7 @@
 #include "vk/device.h"
 
 #include <algorithm>
+#include <bit>
 #include <cctype>
 #include <cstdlib>
 #include <cstring>
@@ -109,6 +110,7 @@ PhysicalDeviceInfo describe(VkPhysicalDevice physical, std::uint32_t index) {
   }
   if (!features.features.shaderInt64) info.missing.push_back("shaderInt64");
   if (!v12.shaderBufferInt64Atomics) info.missing.push_back("shaderBufferInt64Atomics");
+  if (!v12.bufferDeviceAddress) info.missing.push_back("bufferDeviceAddress");
   if (!has_extension(physical, VK_KHR_PUSH_DESCRIPTOR_EXTENSION_NAME)) info.missing.push_back(VK_KHR_PUSH_DESCRIPTOR_EXTENSION_NAME);
   if (compute_family(physical) < 0) info.missing.push_back("a compute queue");
   VkPhysicalDeviceSubgroupProperties subgroup{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_SUBGROUP_PROPERTIES};
@@ -293,6 +295,7 @@ core::Result<std::unique_ptr<Device>> create_device(const DeviceRequest& request
   queue.pQueuePriorities = &priority;
   VkPhysicalDeviceVulkan12Features v12{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_2_FEATURES};
   v12.shaderBufferInt64Atomics = VK_TRUE;
+  v12.bufferDeviceAddress = VK_TRUE;
   VkPhysicalDeviceFeatures2 features{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2, &v12};
   features.features.shaderInt64 = VK_TRUE;
   // Free to enable where offered; a point-rasterising pass needs it for points wider than 1.
@@ -316,9 +319,19 @@ core::Result<std::unique_ptr<Device>> create_device(const DeviceRequest& request
   pool.queueFamilyIndex = dev->queue_family;
   PBVR_VK_TRY(vkCreateCommandPool(dev->device, &pool, nullptr, &dev->command_pool));
 
-  VkPhysicalDeviceProperties props{};
-  vkGetPhysicalDeviceProperties(dev->physical, &props);
+  VkPhysicalDeviceMaintenance4Properties maintenance4{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_MAINTENANCE_4_PROPERTIES};
+  VkPhysicalDeviceMaintenance3Properties maintenance3{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_MAINTENANCE_3_PROPERTIES};
+  const bool has_maintenance4 = VK_API_VERSION_MINOR(dev->info.api_version) >= 3 || VK_API_VERSION_MAJOR(dev->info.api_version) > 1;
+  if (has_maintenance4) maintenance3.pNext = &maintenance4;
+  VkPhysicalDeviceProperties2 props2{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_PROPERTIES_2, &maintenance3};
+  vkGetPhysicalDeviceProperties2(dev->physical, &props2);
+  const VkPhysicalDeviceProperties& props = props2.properties;
   dev->caps.max_storage_buffer_range = props.limits.maxStorageBufferRange;
+  // Vulkan guarantees 2^30 for both limits (maxBufferSize since 1.3; before, 2^30 is safe).
+  const std::uint64_t segment_most = std::min<std::uint64_t>(
+      {maintenance3.maxMemoryAllocationSize, has_maintenance4 ? maintenance4.maxBufferSize : std::uint64_t{1} << 30,
+       std::uint64_t{1} << 31});
+  dev->caps.segment_log2 = static_cast<std::uint32_t>(std::max(static_cast<int>(std::bit_width(segment_most)) - 1, 30));
   for (int a = 0; a < 3; ++a) dev->caps.max_workgroup_count[a] = props.limits.maxComputeWorkGroupCount[a];
   dev->caps.max_push_constants = props.limits.maxPushConstantsSize;
   std::uint32_t count = 0;

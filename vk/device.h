@@ -16,7 +16,8 @@
 namespace pbvr::vk {
 
 // What pbvr needs of a device: 64-bit integers and 64-bit buffer atomics (the packed
-// depth + payload sample, docs/method.md §2), push descriptors, a compute queue.
+// depth + payload sample, docs/method.md §2), buffer device addresses (the mesh arrays,
+// vk/array.h), push descriptors, a compute queue.
 struct PhysicalDeviceInfo {
   std::uint32_t index = 0;
   std::string name;
@@ -30,6 +31,10 @@ struct PhysicalDeviceInfo {
 
 struct DeviceCaps {
   std::uint32_t max_storage_buffer_range = 0;
+  // log2 of the bytes of one segment of a mesh array (vk/array.h): the largest power of two
+  // within maxMemoryAllocationSize and maxBufferSize (at most 2^31). Tests lower it to split
+  // small arrays; at least 5 (a segment holds one record of every kind).
+  std::uint32_t segment_log2 = 0;
   std::uint32_t max_workgroup_count[3] = {0, 0, 0};
   std::uint32_t max_push_constants = 0;
   double timestamp_period_ns = 0.0;  // 0: no timestamps on the compute queue

@@ -11,16 +11,21 @@ using core::error;
 
 namespace {
 
-// node_splat.comp's specialisation: the depth test's, the mesh's one cell type (if any), and its
-// nodes per cell when cell e's nodes start at e times that count (then no cell record is read).
-std::vector<SpecializationConstant> splat_constants(const Device& device, const core::NodeParticles& particles) {
+// The mesh's nodes per cell when all its cells have one type and cell e's nodes start at e times
+// that count (then node_splat.comp reads no cell record), else 0.
+std::uint32_t regular_cell_nodes(const core::NodeParticles& particles) {
   const std::uint32_t type = common_cell_type(std::span(particles.cells));
   const auto known = core::cell_type_from_vtk(static_cast<int>(type));
   auto n = static_cast<std::uint32_t>(type != 0 && known ? core::nodes_per_cell(*known) : 0);
   for (std::size_t e = 0; e < particles.cells.size() && n > 0; ++e) {
     if (particles.cells[e].first != e * n) n = 0;
   }
-  return {depth_test_constant(device), {PBVR_SPEC_CELL_TYPE, type}, {PBVR_SPEC_CELL_NODES, n}};
+  return n;
+}
+
+template <class T>
+core::Result<DeviceArray> array_of(const Device& device, std::string_view what, const std::vector<T>& data) {
+  return device_array(device, what, std::span(data));
 }
 
 }  // namespace
@@ -28,17 +33,35 @@ std::vector<SpecializationConstant> splat_constants(const Device& device, const 
 core::Result<std::unique_ptr<NodeRenderer>> NodeRenderer::create(Device& device, const core::NodeParticles& particles) {
   std::unique_ptr<NodeRenderer> r(new NodeRenderer());
   PBVR_ASSIGN_OR_RETURN(r->projector_, Projector::create(device));
-  PBVR_ASSIGN_OR_RETURN(r->splat_, create_compute_pipeline(device, shaders::node_splat, 12, sizeof(gpu::PassConstants),
-                                                           splat_constants(device, particles)));
-  PBVR_ASSIGN_OR_RETURN(r->nodes_, device_buffer(device, particles.nodes));
-  PBVR_ASSIGN_OR_RETURN(r->corners_, device_buffer(device, particles.corners));
-  PBVR_ASSIGN_OR_RETURN(r->cells_, device_buffer(device, particles.cells));
-  PBVR_ASSIGN_OR_RETURN(r->connectivity_, device_buffer(device, particles.connectivity));
-  PBVR_ASSIGN_OR_RETURN(r->keys_, device_buffer(device, particles.keys));
-  PBVR_ASSIGN_OR_RETURN(r->order_, device_buffer(device, particles.order));
+  const std::uint32_t cell_nodes = regular_cell_nodes(particles);
+  PBVR_ASSIGN_OR_RETURN(r->nodes_, array_of(device, "node records", particles.nodes));
+  PBVR_ASSIGN_OR_RETURN(r->corners_, array_of(device, "node corners", particles.corners));
+  if (cell_nodes == 0) {
+    PBVR_ASSIGN_OR_RETURN(r->cells_, array_of(device, "cell records", particles.cells));
+  }
+  PBVR_ASSIGN_OR_RETURN(r->connectivity_, array_of(device, "connectivity", particles.connectivity));
+  PBVR_ASSIGN_OR_RETURN(r->keys_, array_of(device, "node keys", particles.keys));
+  PBVR_ASSIGN_OR_RETURN(r->order_, array_of(device, "node order", particles.order));
   r->has_gradients_ = !particles.gradients.empty();
-  PBVR_ASSIGN_OR_RETURN(r->gradients_, r->has_gradients_ ? device_buffer(device, particles.gradients)
-                                                         : create_buffer(device, 16, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, MemoryUse::device));
+  if (r->has_gradients_) {
+    PBVR_ASSIGN_OR_RETURN(r->gradients_, array_of(device, "node gradients", particles.gradients));
+  }
+  std::array<const DeviceArray*, PBVR_ARRAY_SLOTS> slots{};
+  slots[PBVR_ARRAY_NODES] = &r->nodes_;
+  slots[PBVR_ARRAY_CORNERS] = &r->corners_;
+  slots[PBVR_ARRAY_CELLS] = cell_nodes == 0 ? &r->cells_ : nullptr;
+  slots[PBVR_ARRAY_CONNECTIVITY] = &r->connectivity_;
+  slots[PBVR_ARRAY_GRADIENTS] = r->has_gradients_ ? &r->gradients_ : nullptr;
+  slots[PBVR_ARRAY_KEYS] = &r->keys_;
+  slots[PBVR_ARRAY_ORDER] = &r->order_;
+  PBVR_ASSIGN_OR_RETURN(r->arrays_, ArrayTable::create(device, slots));
+  // The depth test's specialisation, the mesh's one cell type (if any), its nodes per cell, and
+  // the arrays'.
+  const auto segments = r->arrays_.constants();
+  const SpecializationConstant constants[] = {depth_test_constant(device),
+                                              {PBVR_SPEC_CELL_TYPE, common_cell_type(std::span(particles.cells))},
+                                              {PBVR_SPEC_CELL_NODES, cell_nodes}, segments[0], segments[1]};
+  PBVR_ASSIGN_OR_RETURN(r->splat_, create_compute_pipeline(device, shaders::node_splat, 5, sizeof(gpu::PassConstants), constants));
   r->node_count_ = particles.nodes.size();
   return r;
 }
@@ -54,10 +77,10 @@ core::Result<core::Image> NodeRenderer::render(const core::Camera& camera, const
   if (options.shading && !has_gradients_) return error(Code::invalid_argument, "shading needs node gradients in the mesh data");
   PBVR_TRY(projector_->prepare(camera, options));
   const gpu::RenderParams params = core::render_params(camera, projector_->table(), options);
-  const Buffer* buffers[] = {&projector_->params(), &projector_->table_buffer(), &nodes_, &corners_, &cells_, &connectivity_,
-                             &projector_->samples(), &projector_->counters(), &gradients_, &keys_,
-                             &projector_->large_queue(), &order_};
-  return projector_->run(camera, options, params, [&](VkCommandBuffer cmd, const gpu::PassConstants& pass) {
+  const Buffer* buffers[] = {&projector_->params(), &projector_->table_buffer(), &projector_->samples(), &projector_->counters(),
+                             &projector_->large_queue()};
+  return projector_->run(camera, options, params, [&](VkCommandBuffer cmd, gpu::PassConstants pass) {
+    arrays_.fill(pass);
     dispatch_items(projector_->device(), cmd, splat_, buffers, pass, node_count_);
   }, stats);
 }

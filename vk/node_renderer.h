@@ -10,8 +10,8 @@
 #include "core/image/camera.h"
 #include "core/image/image.h"
 #include "core/particles/node_particles.h"
+#include "vk/array.h"
 #include "vk/projector.h"
-
 namespace pbvr::vk {
 
 class NodeRenderer {
@@ -35,7 +35,8 @@ class NodeRenderer {
   NodeRenderer() = default;
   std::unique_ptr<Projector> projector_;
   ComputePipeline splat_;
-  Buffer nodes_, corners_, cells_, connectivity_, gradients_, keys_, order_;
+  DeviceArray nodes_, corners_, cells_, connectivity_, gradients_, keys_, order_;
+  ArrayTable arrays_;
   std::uint64_t node_count_ = 0;
   bool has_gradients_ = false;
 };

@@ -22,7 +22,7 @@ static_assert(sizeof(vec3) == 12 && offsetof(RenderParams, forward) == 16 && off
               offsetof(RenderParams, background) == 128);
 static_assert(sizeof(CellParticleRecord) == 24);
 static_assert(sizeof(CellCount) == 16);
-static_assert(sizeof(PassConstants) == 20);
+static_assert(offsetof(PassConstants, arrays) == 24 && sizeof(PassConstants) == 24 + 8 * PBVR_ARRAY_SLOTS);
 static_assert(offsetof(RenderCounters, large) == 32 && sizeof(RenderCounters) == 40);  // std430: 8-byte aligned
 static_assert(sizeof(LargeParticle) == 32);
 

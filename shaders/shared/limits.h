@@ -26,6 +26,23 @@
 #define PBVR_SPEC_LOAD_BEFORE_ATOMIC 0
 #define PBVR_SPEC_CELL_TYPE 1
 #define PBVR_SPEC_CELL_NODES 2
+#define PBVR_SPEC_SEGMENTED 3
+#define PBVR_SPEC_SEGMENT_LOG2 4
+
+// The mesh-sized arrays (vk/array.h): the passes read them through buffer device addresses, so
+// no array is bound to a descriptor and none is limited by maxStorageBufferRange. A slot is an
+// array's place in PassConstants::arrays.
+#define PBVR_ARRAY_NODES 0
+#define PBVR_ARRAY_CORNERS 1
+#define PBVR_ARRAY_CELLS 2
+#define PBVR_ARRAY_CONNECTIVITY 3
+#define PBVR_ARRAY_GRADIENTS 4
+#define PBVR_ARRAY_KEYS 5
+#define PBVR_ARRAY_ORDER 6
+#define PBVR_ARRAY_COUNTS 7
+#define PBVR_ARRAY_PREFIX 8
+#define PBVR_ARRAY_BLOCKS 9
+#define PBVR_ARRAY_SLOTS 10
 
 // Threads of the workgroup that splats one large particle: a footprint of the whole sample
 // buffer of a pass (64 MiB: 8M samples) then costs each thread 32768 iterations.

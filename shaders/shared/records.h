@@ -5,6 +5,8 @@
 #ifndef PBVR_SHADERS_SHARED_RECORDS_H
 #define PBVR_SHADERS_SHARED_RECORDS_H
 
+#include "limits.h"
+
 // One mesh node as the node-particle pass reads it (node_splat.comp reads it as two vec4: keep
 // the order).
 struct NodeRecord {
@@ -95,6 +97,10 @@ struct PassConstants {
   uint item_offset;      // first node (or cell) of this dispatch, for meshes beyond one dispatch
   uint item_count;
   uint sample_buffer;    // process 2's generation: which of the pass's sample buffers
+  uint pad0;             // the addresses at a multiple of 8 bytes
+  // The mesh arrays' device addresses by slot (PBVR_ARRAY_*): the array itself, or the list of
+  // its segments (vk/array.h, shaders/include/arrays.glsl). 0 where a pass reads no such array.
+  uint64_t arrays[PBVR_ARRAY_SLOTS];
 };
 
 // Statistics the passes count (atomics), summed over a whole render: 64-bit, since nodes x

@@ -150,6 +150,38 @@ TEST_F(CellRenderer, SpecialisationChangesNoImage) {
   }
 }
 
+// Arrays split into 256-byte segments (vk/array.h) give the image of unsplit arrays, for both
+// samplers: the count, the per-repetition prefixes and run offsets, and the generation all read
+// and write them.
+TEST_F(CellRenderer, SplitArraysRenderTheSameImage) {
+  const Scene s;
+  auto image = [&](vk::Sampler sampler) {
+    auto r = renderer(s.mesh, s.scalar, s.tf);
+    return *r->render(s.camera, options(s.dt, 4), cells(sampler));
+  };
+  for (vk::Sampler sampler : {vk::Sampler::uniform, vk::Sampler::metropolis}) {
+    const core::Image whole = image(sampler);
+    core::Image split;
+    {
+      const test::LoweredSegments lowered(device(), 8);
+      split = image(sampler);
+    }
+    EXPECT_EQ(whole.rgba, split.rgba) << "sampler " << static_cast<int>(sampler);
+    EXPECT_EQ(whole.depth, split.depth);
+  }
+}
+
+// One renderer's particle bound is checked before any work.
+TEST_F(CellRenderer, TooManyParticlesPerRepetitionIsAnError) {
+  const Scene s;
+  auto r = renderer(s.mesh, s.scalar, s.tf);
+  vk::CellSettings c = cells(vk::Sampler::uniform);
+  c.max_particles = vk::kMaxCellParticles + 1;
+  auto img = r->render(s.camera, options(s.dt, 1), c);
+  ASSERT_FALSE(img.ok());
+  EXPECT_NE(img.status().message.find("--max-particles 2147483649"), std::string::npos) << img.status().message;
+}
+
 // The budget: fewer, larger particles with the same sigma; the image stays close.
 TEST_F(CellRenderer, ParticleBudget) {
   const Scene s;

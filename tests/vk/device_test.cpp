@@ -9,6 +9,7 @@
 #include "pbvr_shaders/embedded.h"
 #include "shaders/shared/limits.h"
 #include "tests/vk/vk_test_util.h"
+#include "vk/array.h"
 #include "vk/buffer.h"
 #include "vk/commands.h"
 #include "vk/pipeline.h"
@@ -91,6 +92,40 @@ TEST_F(VulkanLayer, OversizedStorageBufferIsAnError) {
                                 VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, vk::MemoryUse::device);
   ASSERT_FALSE(huge.ok());
   EXPECT_NE(huge.status().message.find("maxStorageBufferRange"), std::string::npos);
+}
+
+// A mesh array has no binding ceiling: one larger than maxStorageBufferRange is created (and
+// read through its device address, vk/array.h); with the segment size lowered, an array is split
+// into whole segments and what goes in comes back.
+TEST_F(VulkanLayer, ArraysPassTheBindingLimitAndSplitIntoSegments) {
+  const std::uint64_t beyond = std::uint64_t{device().caps.max_storage_buffer_range} / 4 + 1;
+  auto big = vk::create_array(device(), "test", beyond, 4);
+  ASSERT_TRUE(big.ok()) << big.status().message;
+  EXPECT_GT(big->bytes(), device().caps.max_storage_buffer_range);
+  EXPECT_NE(big->segments.front().address, 0u);
+
+  EXPECT_EQ(vk::segment_shift(31, 4), 29u);
+  EXPECT_EQ(vk::segment_shift(31, 12), 27u);  // a 12-byte record at a 16-byte pitch
+  EXPECT_EQ(vk::segment_shift(31, 32), 26u);
+  const test::LoweredSegments lowered(device(), 8);
+  std::vector<gpu::CornerRecord> data(1000);
+  for (std::size_t i = 0; i < data.size(); ++i) data[i] = {static_cast<std::uint32_t>(i), 0.5f, static_cast<std::uint32_t>(3 * i)};
+  auto split = vk::device_array(device(), "corners", std::span<const gpu::CornerRecord>(data));
+  ASSERT_TRUE(split.ok()) << split.status().message;
+  EXPECT_EQ(split->segment_elements(), 16u);  // 256 bytes at a pitch of 16
+  EXPECT_EQ(split->segments.size(), 63u);     // ceil(1000 / 16)
+  std::vector<gpu::CornerRecord> back(data.size());
+  ASSERT_TRUE(vk::download(device(), *split, std::as_writable_bytes(std::span(back))).ok());
+  for (std::size_t i = 0; i < data.size(); ++i) ASSERT_EQ(back[i].alias_cell_corner, 3 * i) << i;
+}
+
+// Sizes that pass 2^32 are computed in 64 bits: a 65536^2 image at L = 8 is 2^41 bytes of
+// samples per repetition, refused by name, never wrapped into a small buffer.
+TEST_F(VulkanLayer, SampleSizesBeyond32BitsAreRefusedNotWrapped) {
+  EXPECT_EQ(vk::sample_buffer_bytes(65536, 65536, 8), std::uint64_t{1} << 41);
+  const auto refused = vk::reps_per_pass(device(), 65536, 65536, 8, 1);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_NE(refused.status().message.find("2097152 MiB of samples"), std::string::npos) << refused.status().message;
 }
 
 // An image whose one repetition of samples exceeds the per-pass budget is refused with what does

@@ -171,6 +171,37 @@ TEST_F(NodeRenderer, VisitOrderAndSpecialisationChangeNoImage) {
   EXPECT_EQ(morton.depth, unspecialised.depth);
 }
 
+// Arrays split into segments (as a mesh beyond one allocation is, vk/array.h) give the image of
+// unsplit arrays: 256-byte segments split every array of this mesh many times, with every slot
+// in use (the cell records, by an unspecialised mesh, and the gradients, by shading).
+TEST_F(NodeRenderer, SplitArraysRenderTheSameImage) {
+  const Scene s(8, 64);
+  auto particles = core::build_node_particles(s.mesh.view(), s.scalar, core::NodeVolume::dual, true);
+  ASSERT_TRUE(particles.ok());
+  particles->cells.push_back({static_cast<std::uint32_t>(core::vtk_id(core::CellType::line)), 0u});
+  vk::RenderOptions o = options(s, 8);
+  o.shading = true;
+  auto image = [&] {
+    auto r = vk::NodeRenderer::create(device(), *particles);
+    EXPECT_TRUE(r.ok()) << r.status().message;
+    EXPECT_TRUE((*r)->set_transfer_function(core::tabulate(s.tf)).ok());
+    auto img = (*r)->render(s.camera, o);
+    EXPECT_TRUE(img.ok()) << img.status().message;
+    return *img;
+  };
+  const core::Image whole = image();
+  core::Image split;
+  {
+    const test::LoweredSegments lowered(device(), 8);
+    split = image();
+  }
+  int covered = 0;
+  for (std::size_t i = 3; i < whole.rgba.size(); i += 4) covered += whole.rgba[i] > 0.0f ? 1 : 0;
+  EXPECT_GT(covered, 500);
+  EXPECT_EQ(whole.rgba, split.rgba);
+  EXPECT_EQ(whole.depth, split.depth);
+}
+
 // A new time step on the same mesh (the in-situ path): new scalars through set_node_scalars and
 // update_nodes give the image a fresh setup with those scalars gives.
 TEST_F(NodeRenderer, FieldsOnlyStepMatchesAFreshSetup) {

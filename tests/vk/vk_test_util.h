@@ -25,4 +25,20 @@ class VulkanTest : public ::testing::Test {
   int messages_before_ = 0;
 };
 
+// Lowers the device's segment size (vk/array.h) while it lives, so that small test arrays are
+// split as a mesh beyond one allocation would be.
+class LoweredSegments {
+ public:
+  LoweredSegments(vk::Device& device, std::uint32_t segment_log2) : device_(device), saved_(device.caps.segment_log2) {
+    device.caps.segment_log2 = segment_log2;
+  }
+  ~LoweredSegments() { device_.caps.segment_log2 = saved_; }
+  LoweredSegments(const LoweredSegments&) = delete;
+  LoweredSegments& operator=(const LoweredSegments&) = delete;
+
+ private:
+  vk::Device& device_;
+  std::uint32_t saved_;
+};
+
 }  // namespace pbvr::test

@@ -73,6 +73,12 @@ core::Result<std::unique_ptr<CellRenderer>> CellRenderer::create(Device& device,
   return r;
 }
 
+std::uint64_t CellRenderer::device_bytes() const {
+  std::uint64_t total = projector_->device_bytes() + dispatch_.bytes + moments_.bytes;
+  for (const DeviceArray* a : {&nodes_, &cells_, &connectivity_, &counts_, &prefix_, &blocks_, &keys_}) total += a->bytes();
+  return total;
+}
+
 core::Status CellRenderer::update_scalars(const core::CellParticles& particles) {
   if (particles.cells.size() != cell_count_) {
     return error(Code::invalid_argument, cat("update with ", particles.cells.size(), " cells, the renderer has ", cell_count_));

@@ -66,6 +66,9 @@ class CellRenderer {
 
   // Integral of sigma over the mesh under the current TF and dt (after a render).
   double sigma_volume() const { return sigma_volume_; }
+  // Bytes of device memory held: the mesh arrays, the per-cell counts and prefixes, and the
+  // projection's buffers.
+  std::uint64_t device_bytes() const;
 
  private:
   CellRenderer() = default;

@@ -66,6 +66,12 @@ core::Result<std::unique_ptr<NodeRenderer>> NodeRenderer::create(Device& device,
   return r;
 }
 
+std::uint64_t NodeRenderer::device_bytes() const {
+  std::uint64_t total = projector_->device_bytes();
+  for (const DeviceArray* a : {&nodes_, &corners_, &cells_, &connectivity_, &gradients_, &keys_, &order_}) total += a->bytes();
+  return total;
+}
+
 core::Status NodeRenderer::update_nodes(const core::NodeParticles& particles) {
   if (particles.nodes.size() != node_count_) {
     return error(Code::invalid_argument, cat("update with ", particles.nodes.size(), " nodes, the renderer has ", node_count_));

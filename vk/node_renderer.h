@@ -28,6 +28,8 @@ class NodeRenderer {
   core::Result<core::Image> render(const core::Camera& camera, const RenderOptions& options, RenderStats* stats = nullptr);
 
   std::uint64_t node_count() const { return node_count_; }
+  // Bytes of device memory held: the mesh arrays and the projection's buffers.
+  std::uint64_t device_bytes() const;
   // Bytes uploaded by the last set_transfer_function (what a TF change costs in transfers).
   std::uint64_t last_upload_bytes() const { return projector_->last_upload_bytes(); }
 

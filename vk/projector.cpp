@@ -108,6 +108,12 @@ core::Status Projector::reserve_large(std::uint64_t count) {
   return core::Status::success();
 }
 
+std::uint64_t Projector::device_bytes() const {
+  std::uint64_t total = 0;
+  for (const Buffer* b : {&params_, &table_, &counters_, &samples_, &sums_, &rgba_, &depth_, &large_}) total += b->bytes;
+  return total;
+}
+
 core::Status Projector::set_table(const core::TransferTable& table) {
   if (table.entries.size() < 2) return error(Code::invalid_argument, "transfer-function table needs at least 2 entries");
   const VkDeviceSize bytes = table.entries.size() * sizeof(glm::vec4);

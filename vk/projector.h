@@ -104,7 +104,8 @@ class Projector {
   // The queue of large particles (shaders/include/splat.glsl), binding PBVR_LARGE_BINDING.
   const Buffer& large_queue() const { return large_; }
   Device& device() const { return device_; }
-
+  // Bytes of device memory in the projector's buffers (after prepare(): the image's too).
+  std::uint64_t device_bytes() const;
  private:
   explicit Projector(Device& device) : device_(device) {}
   // Makes the queue of large particles hold at least `count` (error: more than pbvr queues).

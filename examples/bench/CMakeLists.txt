@@ -42,3 +42,8 @@ add_executable(pbvr_bench_raster raster_bench.cpp)
 pbvr_target(pbvr_bench_raster)
 target_link_libraries(pbvr_bench_raster PRIVATE pbvr_bench_util pbvr_vk pbvr_shaders pbvr_bench_raster_shaders)
 target_compile_definitions(pbvr_bench_raster PRIVATE PBVR_DATA_DIR="${PBVR_DATA_DIR}")
+
+# How every phase grows with the mesh, 0.4M to 50M cells (one child process per case).
+add_executable(pbvr_bench_scale scale_bench.cpp)
+pbvr_target(pbvr_bench_scale)
+target_link_libraries(pbvr_bench_scale PRIVATE pbvr_bench_util pbvr_vk)

@@ -65,8 +65,8 @@ nlohmann::json machine() {
   return {{"cpu", cpu}, {"hardware_threads", std::thread::hardware_concurrency()}};
 }
 
-core::Mesh benchmark_box(int n) {
-  core::Mesh m = core::box_mesh({n, n, n}, {-1, -1, -1}, {1, 1, 1}, core::BoxCells::tetrahedra);
+core::Mesh benchmark_box(int n, core::BoxCells kind) {
+  core::Mesh m = core::box_mesh({n, n, n}, {-1, -1, -1}, {1, 1, 1}, kind);
   std::vector<double> blob(m.node_count());
   const core::MeshView v = m.view();
   for (std::int64_t i = 0; i < m.node_count(); ++i) {

@@ -13,6 +13,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "core/mesh/generate.h"
 #include "core/mesh/mesh.h"
 #include "core/status.h"
 
@@ -34,7 +35,8 @@ nlohmann::json machine();
 
 // The generated benchmark box: 40^3 hexahedra split into 384,000 tetrahedra (68,921 nodes) on
 // [-1, 1]^3, with the smooth node field "blob" (a sum of two Gaussians, in [0, 1]).
-core::Mesh benchmark_box(int cells_per_side = 40);
+// With BoxCells::hexahedra, the n^3 hexahedra themselves.
+core::Mesh benchmark_box(int cells_per_side = 40, core::BoxCells kind = core::BoxCells::tetrahedra);
 
 // A benchmark's command line: [OUT] [--force] [--quick] (OUT: what it writes, "-" for stdout
 // unless the benchmark needs a file). An unknown option prints the usage and gives nothing.

@@ -22,7 +22,7 @@ commands:
   reference FILE [--field NAME] [--tf TF.json|PRESET ...] [--range lo,hi|data] [--step N]
             [--eye x,y,z] [--target x,y,z] [--up x,y,z] [--fovy DEG | --ortho HEIGHT]
             [--size WxH] [--dt DT] [--subpixel L] [--tolerance T] [--background r,g,b]
-            -o OUT.exr|OUT.png [--force]
+            -o OUT.exr|OUT.png [--force] [--quiet]
                                      render the exact emission-absorption integral (CPU ray caster)
   render FILE [the reference options] [--mode node|cell] [--repetitions R] [--subpixel L]
             [--seed S] [--auto RMSE|PSNRdB] [--device SEL] [--report FILE.json]
@@ -42,6 +42,9 @@ commands:
   devices [--device SEL]             the Vulkan devices and which one pbvr uses
   help                               this text
   version                            the pbvr version
+
+reference and render show a phase that runs longer than 2 s on stderr (its name, the share done,
+the time so far) when stderr is a terminal; --quiet turns that off
 
 under mpirun -np N: render splits the mesh among the ranks and composites their particles per
 repetition (the image one rank gives); replay --distribute steps deals the steps to the ranks

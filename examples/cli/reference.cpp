@@ -4,6 +4,7 @@
 
 #include "core/reference/reference.h"
 #include "examples/cli/commands.h"
+#include "examples/cli/progress.h"
 #include "examples/cli/scene_options.h"
 
 namespace pbvr::cli {
@@ -31,16 +32,23 @@ int run_reference(std::span<char* const> argv) {
       return report_failure(core::cat("--tolerance: '", *t, "' is not a number"));
     }
   }
+  Progress progress(Progress::wanted(options->quiet));
+  progress.begin(core::cat("reading ", options->input.filename().string()));
   auto scene = load_scene(*options);
+  progress.end();
   if (!scene.ok()) return report_failure(scene.status().message);
   for (const auto& note : scene->notes) std::cerr << "pbvr: " << note << "\n";
   reference.dt = scene->dt;
   reference.background = options->background;
+  progress.begin("building the ray caster's cell tree");
   auto prepared = core::ReferenceScene::build(scene->loaded.mesh.view(), scene->scalar);
+  progress.end();
   if (!prepared.ok()) return report_failure(prepared.status().message);
   for (std::size_t k = 0; k < scene->tfs.size(); ++k) {
     core::ReferenceStats stats;
+    progress.begin(core::cat("ray casting ", scene->tfs[k].name));
     auto image = prepared->render(scene->tfs[k], scene->camera, reference, &stats);
+    progress.end();
     if (!image.ok()) return report_failure(image.status().message);
     const auto out = numbered_output(options->output, k, scene->tfs.size());
     if (auto s = core::write_image(*image, out, options->overwrite); !s.ok()) return report_failure(s.message);

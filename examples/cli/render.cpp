@@ -5,7 +5,6 @@
 // Under an MPI launcher (mpirun -np N pbvr render ...) every rank reads the file, takes its part
 // of a spatial split of the cells (core/mesh/partition.h) and projects its particles; the ranks
 // composite per repetition (insitu/distributed.h) and rank 0 writes the image and the report.
-#include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
@@ -27,6 +26,7 @@
 #include "core/particles/node_particles.h"
 #include "examples/cli/commands.h"
 #include "examples/cli/mode_options.h"
+#include "examples/cli/progress.h"
 #include "examples/cli/scene_options.h"
 #include "insitu/distributed.h"
 #include "vk/cell_renderer.h"
@@ -281,7 +281,7 @@ core::Status sum_counters(insitu::Ranks& ranks, nlohmann::json& object, std::ini
 // One TF's image: its table uploaded, then R repetitions, or with --auto batches until the
 // spread of their means says the noise is below the target. Fills `row` and `repetitions`.
 core::Result<core::Image> render_tf(RenderRequest& request, const core::TransferFunction& tf, ModeRenderer& mode,
-                                    insitu::Ranks& ranks, bool terminal, nlohmann::json& row, int& repetitions) {
+                                    insitu::Ranks& ranks, nlohmann::json& row, int& repetitions) {
   const auto tf_started = Clock::now();
   const core::TransferTable table = core::tabulate(tf);
   ranks.reset_stats();
@@ -319,7 +319,6 @@ core::Result<core::Image> render_tf(RenderRequest& request, const core::Transfer
   } else {
     image = ranks.gather(uploaded.ok() ? mode.render(row) : core::Result<core::Image>(uploaded));
   }
-  if (terminal) std::printf("\r");
   return image;
 }
 
@@ -370,13 +369,21 @@ int run_render(std::span<char* const> argv) {
   insitu::Ranks& ranks = **launched;
   // Every rank fails alike before the first collective (same arguments, same files), and after it
   // only through agree(): rank 0 says why.
-  const auto fail = [&](const std::string& message) { return ranks.root() ? report_failure(message) : 1; };
+  Progress* progress_shown = nullptr;  // ended before an error is printed
+  const auto fail = [&](const std::string& message) {
+    if (progress_shown != nullptr) progress_shown->end();
+    return ranks.root() ? report_failure(message) : 1;
+  };
   auto request = parse_request(argv, ranks);
   if (!request.ok()) return fail(request.status().message);
 
   nlohmann::json report;
+  Progress progress(ranks.root() && Progress::wanted(request->scene.quiet));
+  progress_shown = &progress;
+  progress.begin(core::cat("reading ", request->scene.input.filename().string()));
   const auto load_started = Clock::now();
   auto scene = load_scene(request->scene);
+  progress.end();
   if (auto s = ranks.agree(scene.ok() ? core::Status::success() : scene.status()); !s.ok()) return fail(s.message);
   report["load_s"] = since(load_started);
   if (ranks.root()) {
@@ -385,22 +392,20 @@ int run_render(std::span<char* const> argv) {
   vk::RenderOptions& render = request->render;
   render.dt = scene->dt;
   ranks.attach(render, scene->camera.height);
-  const bool terminal = ranks.root() && isatty(STDOUT_FILENO) != 0;
-  if (terminal) {
-    render.progress = [](int done, int total) {
-      std::printf("\rrepetitions %d/%d", done, total);
-      std::fflush(stdout);
-    };
-  }
+  render.progress = [&progress](int done, int total) { progress.update(static_cast<double>(done) / total); };
 
   Renderers renderers;
   renderers.mesh = std::move(scene->loaded.mesh);
+  progress.begin(core::cat("setting up the ", request->mode, " mode"));
   if (auto s = ranks.agree(set_up(*request, *scene, ranks, renderers, report)); !s.ok()) return fail(s.message);
+  progress.end();
   if (auto s = sum_counters(ranks, report["setup"], {"nodes_without_particle", "cells_without_particles"}); !s.ok()) return fail(s.message);
   for (std::size_t k = 0; k < scene->tfs.size(); ++k) {
     nlohmann::json row = {{"transfer_function", scene->tfs[k].name}};
     int repetitions = 0;
-    const auto image = render_tf(*request, scene->tfs[k], renderers.mode, ranks, terminal, row, repetitions);
+    progress.begin(core::cat("rendering ", scene->tfs[k].name));
+    const auto image = render_tf(*request, scene->tfs[k], renderers.mode, ranks, row, repetitions);
+    progress.end();
     if (!image.ok()) return fail(image.status().message);
     if (auto s = write_tf_output(*request, *scene, k, *image, repetitions, ranks, row, report); !s.ok()) return fail(s.message);
   }

@@ -41,7 +41,8 @@ core::Result<glm::dvec3> vec3_option(const Args& args, const char* name) {
 std::vector<OptionSpec> scene_option_specs() {
   return {{"field", true},  {"tf", true},   {"range", true},  {"step", true},   {"size", true},
           {"dt", true},     {"output", true, 'o'}, {"force", false}, {"background", true},
-          {"eye", true},    {"target", true}, {"up", true},     {"fovy", true},    {"ortho", true}};
+          {"eye", true},    {"target", true}, {"up", true},     {"fovy", true},    {"ortho", true},
+          {"quiet", false}};
 }
 
 core::Result<SceneOptions> scene_options(const Args& args, OutputKind output) {
@@ -83,6 +84,7 @@ core::Result<SceneOptions> scene_options(const Args& args, OutputKind output) {
   if (!out) return error(Code::invalid_argument, "-o OUT.exr|OUT.png is required");
   o.output = *out;
   o.overwrite = args.has("force");
+  o.quiet = args.has("quiet");
   if (args.has("background")) {
     PBVR_ASSIGN_OR_RETURN(o.background, vec3_option(args, "background"));
   }

@@ -31,6 +31,7 @@ struct SceneOptions {
   std::optional<double> dt;             // --dt; default: the mean edge length
   std::filesystem::path output;         // -o / --output
   bool overwrite = false;               // --force
+  bool quiet = false;                   // --quiet: no progress on stderr
   glm::dvec3 background{0.0};           // --background r,g,b (linear)
   // Camera flags; anything not given comes from the default camera.
   core::CameraOverrides camera;

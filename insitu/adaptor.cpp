@@ -352,6 +352,7 @@ core::Status Adaptor::setup_node_particles(core::MeshView geometry, const core::
   if (!particles.ok()) return error(particles.status().code, core::DataLoc{.field = field_.name}, particles.status().message);
   particles_ = std::move(particles).value();
   PBVR_ASSIGN_OR_RETURN(renderer_, vk::NodeRenderer::create(*device_, particles_));
+  core::release_upload_only(particles_);  // later steps update the node records only
   if (camera_) PBVR_TRY(renderer_->set_transfer_function(table_));
   return core::Status::success();
 }

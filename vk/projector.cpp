@@ -144,11 +144,17 @@ core::Status Projector::prepare(const core::Camera& camera, const RenderOptions&
   PBVR_ASSIGN_OR_RETURN(const std::uint32_t k, reps_per_pass(device_, width, height, subpixel, options.repetitions));
   if (width != image_w_ || height != image_h_ || subpixel != image_l_ || k > reps_per_pass_) {
     const std::uint64_t pixels = std::uint64_t{width} * height;
-    PBVR_ASSIGN_OR_RETURN(samples_, create_buffer(device_, sample_buffer_bytes(width, height, subpixel) * k,
-                                                  VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, MemoryUse::device));
-    PBVR_ASSIGN_OR_RETURN(sums_, create_buffer(device_, pixels * 32, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, MemoryUse::device));
-    PBVR_ASSIGN_OR_RETURN(rgba_, create_buffer(device_, pixels * 16, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, MemoryUse::readback));
-    PBVR_ASSIGN_OR_RETURN(depth_, create_buffer(device_, pixels * 4, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, MemoryUse::readback));
+    // The image's buffers; a failure says which and what to change.
+    const auto image_buffer = [&](const char* what, std::uint64_t bytes, MemoryUse use) -> core::Result<Buffer> {
+      auto b = create_buffer(device_, bytes, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, use);
+      if (b.ok()) return b;
+      return error(b.status().code, cat("a ", width, "x", height, " image at subpixel level ", subpixel, ": the ", what, ": ",
+                                        b.status().message, "; lower --size or --subpixel"));
+    };
+    PBVR_ASSIGN_OR_RETURN(samples_, image_buffer("sample buffers", sample_buffer_bytes(width, height, subpixel) * k, MemoryUse::device));
+    PBVR_ASSIGN_OR_RETURN(sums_, image_buffer("per-pixel sums", pixels * 32, MemoryUse::device));
+    PBVR_ASSIGN_OR_RETURN(rgba_, image_buffer("colours", pixels * 16, MemoryUse::readback));
+    PBVR_ASSIGN_OR_RETURN(depth_, image_buffer("depths", pixels * 4, MemoryUse::readback));
     image_w_ = width;
     image_h_ = height;
     image_l_ = subpixel;

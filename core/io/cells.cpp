@@ -1,6 +1,9 @@
 #include "core/io/cells.h"
 
 #include <array>
+#include <optional>
+#include <type_traits>
+#include <vector>
 #include <cstring>
 
 #include "core/io/parse.h"
@@ -170,6 +173,48 @@ void CellConverter::add(Mesh& mesh, std::int64_t file_cell, std::int64_t vtk_typ
     ++tally.cells;
     tally.produced += produced;
   }
+}
+
+bool CellConverter::add_native(Mesh& mesh, const ArrayView& types, const ArrayView& offsets, const ArrayView& connectivity) {
+  // VTK ids below 16 kept as they are (pixel 8 and voxel 11 are re-ordered by add()).
+  constexpr std::int64_t kTableSize = 16;
+  static const auto kNative = [] {
+    std::array<std::optional<CellType>, kTableSize> table{};
+    for (const int id : {3, 5, 9, 10, 12, 13, 14}) table[id] = cell_type_from_vtk(id);
+    return table;
+  }();
+  if (mesh.cell_count() != 0 || expected_next_ != 0 || offsets.count != types.count) return false;
+  const std::int64_t cells = types.count;
+  std::vector<CellType> kinds(cells);
+  std::vector<std::int64_t> ends(cells + 1, 0);
+  const bool native = types.visit([&](auto type) {
+    return offsets.visit([&](auto offset) {
+      for (std::int64_t e = 0; e < cells; ++e) {
+        const auto id = static_cast<std::int64_t>(type[e]);
+        if (id < 0 || id >= kTableSize || !kNative[id]) return false;
+        const auto end = static_cast<std::int64_t>(offset[e]);
+        if (end - ends[e] != nodes_per_cell(*kNative[id])) return false;
+        kinds[e] = *kNative[id];
+        ends[e + 1] = end;
+      }
+      return true;
+    });
+  });
+  if (!native || ends[cells] != connectivity.count) return false;
+  mesh.cell_types = std::move(kinds);
+  mesh.offsets = std::move(ends);
+  mesh.connectivity.resize(connectivity.count);
+  connectivity.visit([&](auto ids) {
+    using T = std::remove_cv_t<decltype(ids[0])>;
+    std::int64_t* out = mesh.connectivity.data();
+    if (ids.stride == sizeof(T) && std::is_same_v<T, std::int64_t>) {
+      std::memcpy(out, ids.data, static_cast<std::size_t>(ids.count) * sizeof(T));
+    } else {
+      for (std::int64_t k = 0; k < ids.count; ++k) out[k] = static_cast<std::int64_t>(ids[k]);
+    }
+  });
+  expected_next_ = cells;
+  return true;
 }
 
 void CellConverter::finish(Mesh& mesh, std::vector<std::string>& notes) {

@@ -32,6 +32,12 @@ class CellConverter {
   // it, so an id beyond VTK's range is refused rather than wrapped onto a valid one.
   void add(Mesh& mesh, std::int64_t file_cell, std::int64_t vtk_type, std::span<const std::int64_t> nodes);
 
+  // Adds all of a piece's cells at once when every one is of a linear type the model stores as
+  // VTK does (line, triangle, quad, tetra, hexahedron, wedge, pyramid) with its node count:
+  // one pass over each array instead of a call per cell (large files are mostly such cells).
+  // false, with nothing added, when some cell needs add(). Only into a mesh without cells.
+  bool add_native(Mesh& mesh, const ArrayView& types, const ArrayView& offsets, const ArrayView& connectivity);
+
   // Sets mesh.source_cells when the conversion was not one-to-one and appends one note per
   // converted type ("split 60 pentagonal_prism cells into 3 wedges each").
   void finish(Mesh& mesh, std::vector<std::string>& notes);

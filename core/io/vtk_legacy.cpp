@@ -444,7 +444,10 @@ class LegacyReader {
       if (p != rec.count) error_here(cat("CELLS size ", rec.count, " does not match its ", cells, " cells (", p, " used)"));
     } else if (offsets_) {
       const ArrayView off = offsets_->component(0), con = connectivity_->component(0);
-      for (std::int64_t e = 0; e < cells; ++e) {
+      // The cells' ends are the offsets after the leading 0.
+      const bool native = off.count == cells + 1 && off.as_int(0) == 0 &&
+                          converter.add_native(mesh, types, ArrayView{off.data + off.byte_stride(), off.type, cells, off.stride}, con);
+      for (std::int64_t e = 0; e < cells && !native; ++e) {
         const std::int64_t start = off.as_int(e), end = off.as_int(e + 1);
         if (start < 0 || end < start || end > con.count) error_here(cat("cell ", e, ": offsets [", start, ", ", end, ") outside the connectivity"));
         ids.resize(end - start);

@@ -11,7 +11,8 @@
 #include <optional>
 
 #include <pugixml.hpp>
-
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
 #include "core/io/cells.h"
 #include "core/io/codec.h"
 #include "core/io/parse.h"
@@ -224,15 +225,18 @@ struct XmlFile {
       in.read(out, bytes, what);
       return;
     }
-    std::vector<std::byte> block;
-    std::size_t done = 0;
-    for (std::size_t b = 0; b < layout.blocks.size(); ++b) {
-      const std::size_t raw_size = raw_block_size(layout, b);
-      block.resize(layout.blocks[b]);
-      in.read(block.data(), block.size(), what);
-      inflate_exact(block.data(), block.size(), out + done, raw_size, cat(what, ": zlib block ", b));
-      done += raw_size;
-    }
+    // The compressed blocks in one read (the header has bounded their total by the input), then
+    // inflated in parallel: block b inflates to [b block_size, + its raw size) of out.
+    std::vector<std::size_t> starts(layout.blocks.size() + 1, 0);
+    for (std::size_t b = 0; b < layout.blocks.size(); ++b) starts[b + 1] = starts[b] + layout.blocks[b];
+    std::vector<std::byte> compressed(starts.back());
+    in.read(compressed.data(), compressed.size(), what);
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, layout.blocks.size(), 1), [&](const auto& range) {
+      for (std::size_t b = range.begin(); b != range.end(); ++b) {
+        inflate_exact(compressed.data() + starts[b], layout.blocks[b], out + b * layout.block_size, raw_block_size(layout, b),
+                      cat(what, ": zlib block ", b));
+      }
+    });
   }
 
   // Reads a <DataArray> of `tuples` tuples. `components` < 0 accepts the file's count.
@@ -387,9 +391,12 @@ Mesh read_unstructured_piece(const XmlFile& f, const pugi::xml_node& piece, std:
     std::vector<std::int64_t> ids;
     std::int64_t start = 0;
     const ArrayView conn_view = conn.component(0);
-    mesh.cell_types.reserve(cells);
-    mesh.connectivity.reserve(conn_size);
-    for (std::int64_t e = 0; e < cells; ++e) {
+    const bool native = converter.add_native(mesh, type_view, off_view, conn_view);
+    if (!native) {
+      mesh.cell_types.reserve(cells);
+      mesh.connectivity.reserve(conn_size);
+    }
+    for (std::int64_t e = 0; e < cells && !native; ++e) {
       const std::int64_t end = off_view.as_int(e);
       ids.resize(end - start);
       for (std::int64_t k = start; k < end; ++k) ids[k - start] = conn_view.as_int(k);

@@ -1,8 +1,12 @@
 #include "core/mesh/mesh.h"
 
+#include <array>
 #include <charconv>
 #include <cmath>
 #include <limits>
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
 
 namespace pbvr::core {
 
@@ -17,6 +21,25 @@ int MeshView::cell_nodes(std::int64_t cell, std::span<std::int64_t, kMaxCellNode
     for (int k = 0; k < n; ++k) ids[k] = static_cast<std::int64_t>(span[start + k]);
   });
   return n;
+}
+
+PackedCells pack_cells(const MeshView& mesh) {
+  PackedCells out;
+  out.first.resize(mesh.cell_count);
+  std::uint64_t total = 0;
+  for (std::int64_t e = 0; e < mesh.cell_count; ++e) {
+    out.first[e] = static_cast<std::uint32_t>(total);
+    total += static_cast<std::uint64_t>(nodes_per_cell(mesh.cell_type(e)));
+  }
+  out.connectivity.resize(total);
+  tbb::parallel_for(tbb::blocked_range<std::int64_t>(0, mesh.cell_count, 4096), [&](const auto& range) {
+    std::array<std::int64_t, kMaxCellNodes> ids{};
+    for (std::int64_t e = range.begin(); e != range.end(); ++e) {
+      const int n = mesh.cell_nodes(e, ids);
+      for (int k = 0; k < n; ++k) out.connectivity[out.first[e] + k] = static_cast<std::uint32_t>(ids[k]);
+    }
+  });
+  return out;
 }
 
 DataLoc MeshView::cell_loc(std::int64_t cell, std::string file) const {

@@ -97,6 +97,15 @@ struct Mesh {
   MeshView view() const;
 };
 
+// The cells' node lists as the device reads them: 32-bit node ids, cell after cell, and where
+// each cell's start. Built in parallel (one pass over the connectivity). The caller checks that
+// the ids fit (node_count < 2^32, total < 2^32).
+struct PackedCells {
+  std::vector<std::uint32_t> first;  // per cell
+  std::vector<std::uint32_t> connectivity;
+};
+PackedCells pack_cells(const MeshView& mesh);
+
 // Copies a view into an owning mesh (points keep their scalar type when it is float32/float64;
 // cells become CSR int64).
 Mesh to_mesh(const MeshView& view);

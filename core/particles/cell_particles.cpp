@@ -6,6 +6,8 @@
 #include <numeric>
 
 #include <glm/geometric.hpp>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
 
 #include "core/geometry/cell_map.h"
 #include "core/geometry/geometry.h"
@@ -151,37 +153,40 @@ Result<CellParticles> build_cell_particles(const MeshView& mesh, const ScalarFie
   }
   CellParticles out;
   out.nodes.resize(mesh.node_count);
-  for (std::int64_t i = 0; i < mesh.node_count; ++i) {
-    const glm::dvec3 x = mesh.point(i);
-    out.nodes[i].x = static_cast<float>(x.x);
-    out.nodes[i].y = static_cast<float>(x.y);
-    out.nodes[i].z = static_cast<float>(x.z);
-  }
+  tbb::parallel_for(tbb::blocked_range<std::int64_t>(0, mesh.node_count, 4096), [&](const auto& range) {
+    for (std::int64_t i = range.begin(); i != range.end(); ++i) {
+      const glm::dvec3 x = mesh.point(i);
+      out.nodes[i].x = static_cast<float>(x.x);
+      out.nodes[i].y = static_cast<float>(x.y);
+      out.nodes[i].z = static_cast<float>(x.z);
+    }
+  });
+  PackedCells packed = pack_cells(mesh);
+  out.connectivity = std::move(packed.connectivity);
   out.cells.resize(mesh.cell_count);
   out.solid.resize(mesh.cell_count);
   out.keys.resize(mesh.cell_count);
   std::iota(out.keys.begin(), out.keys.end(), 0u);
-  std::array<std::int64_t, kMaxCellNodes> ids{};
-  std::array<glm::dvec3, kMaxCellNodes> p{};
-  for (std::int64_t e = 0; e < mesh.cell_count; ++e) {
-    const CellType type = mesh.cell_type(e);
-    const int n = mesh.cell_nodes(e, ids);
-    gpu::CellParticleRecord& c = out.cells[e];
-    c.type = static_cast<std::uint32_t>(vtk_id(type));
-    c.first = static_cast<std::uint32_t>(out.connectivity.size());
-    for (int k = 0; k < n; ++k) {
-      out.connectivity.push_back(static_cast<std::uint32_t>(ids[k]));
-      p[k] = mesh.point(ids[k]);
+  for (std::int64_t e = 0; e < mesh.cell_count; ++e) out.ghost_cells += mesh.is_ghost(e) ? 1 : 0;  // drawn by the rank that owns it
+  // Each cell on its own (the volume and the Jacobian bound dominate): in parallel.
+  tbb::parallel_for(tbb::blocked_range<std::int64_t>(0, mesh.cell_count, 1024), [&](const auto& range) {
+    std::array<glm::dvec3, kMaxCellNodes> p{};
+    for (std::int64_t e = range.begin(); e != range.end(); ++e) {
+      const CellType type = mesh.cell_type(e);
+      const int n = nodes_per_cell(type);
+      gpu::CellParticleRecord& c = out.cells[e];
+      c.type = static_cast<std::uint32_t>(vtk_id(type));
+      c.first = packed.first[e];
+      for (int k = 0; k < n; ++k) p[k] = mesh.point(out.connectivity[c.first + k]);
+      if (dimension(type) != 3 || mesh.is_ghost(e)) continue;
+      const std::span<const glm::dvec3> pts(p.data(), n);
+      const double volume = std::abs(signed_volume(type, pts));
+      if (zero_measure(type, volume, pts)) continue;
+      c.volume = static_cast<float>(volume);
+      c.jacobian_bound = static_cast<float>(jacobian_bound(type, pts) * (1.0 + 1e-6));  // float round-off margin
+      out.solid[e] = 1;
     }
-    if (mesh.is_ghost(e)) ++out.ghost_cells;  // drawn by the rank that owns it
-    if (dimension(type) != 3 || mesh.is_ghost(e)) continue;
-    const std::span<const glm::dvec3> pts(p.data(), n);
-    const double volume = std::abs(signed_volume(type, pts));
-    if (zero_measure(type, volume, pts)) continue;
-    c.volume = static_cast<float>(volume);
-    c.jacobian_bound = static_cast<float>(jacobian_bound(type, pts) * (1.0 + 1e-6));  // float round-off margin
-    out.solid[e] = 1;
-  }
+  });
   // A mesh of surface or line cells only would render as the bare background: say so instead.
   // (No cells at all is an empty piece, e.g. of a partitioned mesh: the background is right.)
   if (mesh.cell_count > 0 && std::find(out.solid.begin(), out.solid.end(), 1) == out.solid.end()) {

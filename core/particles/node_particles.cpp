@@ -6,6 +6,8 @@
 
 #include <glm/geometric.hpp>
 #include <glm/matrix.hpp>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
 
 #include "core/geometry/cell_map.h"
 
@@ -76,6 +78,15 @@ Status set_node_scalars(NodeParticles& particles, const ScalarField& scalar) {
   return Status::success();
 }
 
+void release_upload_only(NodeParticles& particles) {
+  particles.corners = {};
+  particles.cells = {};
+  particles.connectivity = {};
+  particles.keys = {};
+  particles.order = {};
+  particles.gradients = {};
+}
+
 Status set_part_ownership(NodeParticles& particles, std::span<const std::int64_t> global_nodes,
                           std::span<const std::uint8_t> owned) {
   if (global_nodes.size() != particles.nodes.size() || owned.size() != particles.nodes.size()) {
@@ -120,35 +131,40 @@ Result<NodeParticles> build_node_particles(const MeshView& mesh, const ScalarFie
   out.topology_dimension.resize(mesh.node_count);
   out.keys.resize(mesh.node_count);
   std::iota(out.keys.begin(), out.keys.end(), 0u);
+  const std::vector<double>& volumes = around.volumes(density);
+  tbb::parallel_for(tbb::blocked_range<std::int64_t>(0, mesh.node_count, 4096), [&](const auto& range) {
+    for (std::int64_t i = range.begin(); i != range.end(); ++i) {
+      const glm::dvec3 x = mesh.point(i);
+      gpu::NodeRecord& r = out.nodes[i];
+      r.x = static_cast<float>(x.x);
+      r.y = static_cast<float>(x.y);
+      r.z = static_cast<float>(x.z);
+      out.topology_dimension[i] = around.cells[i] > 0 && volumes[i] > 0.0 ? around.dimension[i] : 0u;
+      r.dimension = out.topology_dimension[i];
+      r.measure = static_cast<float>(volumes[i]);
+      r.corner_count = r.dimension > 0 ? around.cells[i] : 0u;
+    }
+  });
   std::uint32_t offset = 0;
-  for (std::int64_t i = 0; i < mesh.node_count; ++i) {
-    const glm::dvec3 x = mesh.point(i);
-    gpu::NodeRecord& r = out.nodes[i];
-    r.x = static_cast<float>(x.x);
-    r.y = static_cast<float>(x.y);
-    r.z = static_cast<float>(x.z);
-    const double measure = around.volumes(density)[i];
-    out.topology_dimension[i] = around.cells[i] > 0 && measure > 0.0 ? around.dimension[i] : 0u;
-    r.dimension = out.topology_dimension[i];
-    r.measure = static_cast<float>(measure);
+  for (gpu::NodeRecord& r : out.nodes) {
     r.corner_begin = offset;
-    r.corner_count = r.dimension > 0 ? around.cells[i] : 0u;
     offset += r.corner_count;
   }
   // Each node's shares of its cells with weights V_E / k_E, then its alias table.
   out.corners.resize(offset);
   std::vector<double> weights(offset, 0.0);
   std::vector<std::uint32_t> fill(mesh.node_count, 0);
+  PackedCells packed = pack_cells(mesh);
+  out.connectivity = std::move(packed.connectivity);
   out.cells.resize(mesh.cell_count);
-  out.connectivity.reserve(static_cast<std::size_t>(mesh.connectivity.count));
+  // The shares in cell order within each node (the alias tables, hence the images, depend on it).
   for (std::int64_t e = 0; e < mesh.cell_count; ++e) {
     const CellType type = mesh.cell_type(e);
-    const int n = mesh.cell_nodes(e, ids);
-    out.cells[e] = {static_cast<std::uint32_t>(vtk_id(type)), static_cast<std::uint32_t>(out.connectivity.size())};
-    for (int k = 0; k < n; ++k) out.connectivity.push_back(static_cast<std::uint32_t>(ids[k]));
+    const int n = nodes_per_cell(type);
+    out.cells[e] = {static_cast<std::uint32_t>(vtk_id(type)), packed.first[e]};
     if (!usable[e]) continue;
     for (int k = 0; k < n; ++k) {
-      const std::int64_t i = ids[k];
+      const std::uint32_t i = out.connectivity[packed.first[e] + k];
       const gpu::NodeRecord& r = out.nodes[i];
       if (r.dimension != static_cast<std::uint32_t>(dimension(type))) continue;
       const std::uint32_t slot = r.corner_begin + fill[i]++;
@@ -156,10 +172,13 @@ Result<NodeParticles> build_node_particles(const MeshView& mesh, const ScalarFie
       weights[slot] = std::abs(measures[e]) / n;
     }
   }
-  for (const gpu::NodeRecord& r : out.nodes) {
-    build_alias_table(std::span(weights).subspan(r.corner_begin, r.corner_count),
-                      std::span(out.corners).subspan(r.corner_begin, r.corner_count));
-  }
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, out.nodes.size(), 4096), [&](const auto& range) {
+    for (std::size_t i = range.begin(); i != range.end(); ++i) {
+      const gpu::NodeRecord& r = out.nodes[i];
+      build_alias_table(std::span(weights).subspan(r.corner_begin, r.corner_count),
+                        std::span(out.corners).subspan(r.corner_begin, r.corner_count));
+    }
+  });
   out.order = morton_order(mesh.node_count, core::bounds(mesh), [&](std::int64_t i) { return mesh.point(i); });
   PBVR_TRY(set_node_scalars(out, scalar));
   if (gradients) {

@@ -55,6 +55,11 @@ Result<NodeParticles> build_node_particles(const MeshView& mesh, const ScalarFie
 // when only fields change). Gradients, if any, are not updated.
 Status set_node_scalars(NodeParticles& particles, const ScalarField& scalar);
 
+// Frees what only the upload to a renderer needs (corners, cells, connectivity, keys, order,
+// gradients): a kept copy for later steps needs the node records and topology dimensions alone
+// (set_node_scalars). Saves 64 bytes per tetrahedron, 128 per hexahedron.
+void release_upload_only(NodeParticles& particles);
+
 // Makes the particles those of one part of a distributed mesh (core/mesh/partition.h): nodes the part
 // does not own get no particle (their owner draws them, with the same V_i), and every node's key
 // becomes its global id. Global ids must fit the 32-bit key.

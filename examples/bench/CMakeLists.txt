@@ -1,5 +1,6 @@
 # Benchmarks (not tests): warm-up, several runs, medians, a JSON report.
-add_library(pbvr_bench_util STATIC bench_util.cpp)
+# The benchmarks run as the pbvr command does (examples/cli/huge_pages.h).
+add_library(pbvr_bench_util STATIC bench_util.cpp ../cli/huge_pages.cpp)
 pbvr_target(pbvr_bench_util)
 target_link_libraries(pbvr_bench_util PUBLIC pbvr_core nlohmann_json::nlohmann_json)
 

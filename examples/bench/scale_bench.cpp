@@ -24,6 +24,7 @@
 #include "core/particles/cell_particles.h"
 #include "core/particles/node_particles.h"
 #include "examples/bench/bench_util.h"
+#include "examples/cli/huge_pages.h"
 #include "vk/cell_renderer.h"
 #include "vk/node_renderer.h"
 
@@ -136,6 +137,7 @@ int run_case(const std::string& kind, int n, const std::string& mode, bool read)
 }  // namespace
 
 int main(int argc, char** argv) {
+  pbvr::cli::prefer_huge_pages(argv);  // as the pbvr command does (its children inherit it)
   if (argc >= 5 && std::string(argv[1]) == "--case") {
     return run_case(argv[2], std::stoi(argv[3]), argv[4], argc > 5 && std::string(argv[5]) == "--read");
   }

@@ -6,7 +6,7 @@
 
 #include "core/io/readers.h"
 #include "examples/cli/commands.h"
-
+#include "examples/cli/huge_pages.h"
 namespace {
 
 constexpr std::string_view kUsage = R"(usage: pbvr <command> [options]
@@ -54,6 +54,7 @@ repetition (the image one rank gives); replay --distribute steps deals the steps
 }  // namespace
 
 int main(int argc, char** argv) {
+  pbvr::cli::prefer_huge_pages(argv);
   if (argc < 2) return pbvr::cli::report_failure("no command given; 'pbvr help' lists them");
   const std::string_view command = argv[1];
   const std::span<char* const> rest(argv + 2, static_cast<std::size_t>(argc - 2));

@@ -2,11 +2,11 @@
 // Adds the K repetitions of one pass into the per-pixel sums (docs/method.md §2: the depth test has
 // happened per repetition, in the sample buffers; only now are they averaged). Each pixel sums
 // its L x L samples of every repetition in a fixed order, so the result is deterministic.
-// Threads: one per pixel of pass.item_offset .. + item_count (a distributed render's rows; else
-// the whole image).
+// Threads: one per pixel of pass.item_offset .. + item_count: the pass's band of rows (the whole
+// image unless it renders in bands), within a distributed render's rows.
 #extension GL_GOOGLE_include_directive : require
 #extension GL_EXT_shader_explicit_arithmetic_types_int64 : require
-
+#extension GL_EXT_buffer_reference : require
 #include "shared/limits.h"
 #include "shared/records.h"
 #include "method.glsl"
@@ -15,9 +15,9 @@ layout(local_size_x = PBVR_WORKGROUP_SIZE) in;
 #include "params.glsl"
 layout(std430, binding = 1) readonly buffer Table { vec4 tf[]; };
 layout(std430, binding = 2) readonly buffer Samples { uint64_t samples[]; };
-// Per pixel: (sum of colours, number of hits) and (sum of hit depths, 0, 0, 0).
-layout(std430, binding = 3) buffer Sums { vec4 sums[]; };
 layout(push_constant) uniform Push { PassConstants pass; };
+// Adds into the per-pixel sums.
+#include "arrays.glsl"
 
 vec4 table_entry(uint i) { return tf[i]; }
 
@@ -32,11 +32,12 @@ void main() {
   uint px = pixel % params.width, py = pixel / params.width;
   uint l = params.subpixel;
   uint row = params.width * l;
-  vec4 color = sums[2u * pixel];
-  vec4 depth = sums[2u * pixel + 1u];
+  Vec4Out color_sum = sum_element(2u * pixel), depth_sum = sum_element(2u * pixel + 1u);
+  vec4 color = color_sum.value;
+  vec4 depth = depth_sum.value;
   for (uint sy = 0u; sy < l; ++sy) {
     for (uint sx = 0u; sx < l; ++sx) {
-      uint first = sample_index((py * l + sy) * row + px * l + sx, 0u);
+      uint first = sample_index(((py - params.band_first_row) * l + sy) * row + px * l + sx, 0u);
       for (uint k = 0u; k < pass.reps_in_pass; ++k) {
         uint64_t v = samples[first + k];
         if (v == kEmptySample) continue;
@@ -45,6 +46,6 @@ void main() {
       }
     }
   }
-  sums[2u * pixel] = color;
-  sums[2u * pixel + 1u] = depth;
+  color_sum.value = color;
+  depth_sum.value = depth;
 }

@@ -39,7 +39,7 @@ void main() {
     CellCount count = count_element(cell).value;
     if (count.sigma_volume > 0.0) {
       uint n = cell_particle_count(count, key_at(cell), pass.repetition_base);
-      if (n == params.max_per_cell) atomicAdd(counters.capped, uint64_t(1u));
+      if (n == params.max_per_cell && counting_band()) atomicAdd(counters.capped, uint64_t(1u));
       total += n;
     }
   }

@@ -26,13 +26,12 @@ void main() {
   LargeParticle q = large[pass.item_offset + gl_WorkGroupID.x];
   Footprint f = footprint(vec3(q.center[0], q.center[1], q.center[2]), q.radius);
   uint64_t value = pack_sample(f.depth, q.payload);
-  uint row = params.width * params.subpixel;
   int w = f.x1 - f.x0 + 1;
   int n = w * (f.y1 - f.y0 + 1);
   // At most sample_count / PBVR_LARGE_SPLAT_SIZE iterations per thread.
   for (int i = int(gl_LocalInvocationID.x); i < n; i += PBVR_LARGE_SPLAT_SIZE) {
     int x = f.x0 + i % w;
     int y = f.y0 + i / w;
-    if (covers(f, x, y)) depth_test(sample_index(uint(y) * row + uint(x), q.sample_buffer), value);
+    if (covers(f, x, y)) depth_test(sample_index(band_sample(x, y), q.sample_buffer), value);
   }
 }

@@ -59,7 +59,7 @@ void main() {
   uint node = order_at(pass.item_offset + local);
   NodeRecord n = node_at(node);
   NodeParticleSize size = node_particle_size(n);
-  if (size.status == kAlphaZero) splat_skipped = pass.reps_in_pass;
+  if (size.status == kAlphaZero && counting_band()) splat_skipped = pass.reps_in_pass;
   if (size.status == kParticleDrawn) {
     vec3 color = tf_lookup(n.scalar).rgb;
     if (params.shading != 0u) color = shade(color, gradient_at(node).xyz, params.forward);

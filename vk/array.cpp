@@ -31,7 +31,11 @@ core::Result<DeviceArray> create_array(const Device& device, std::string_view wh
     const std::uint64_t elements = std::min(a.segment_elements_, count - std::min(count, s * a.segment_elements_));
     auto buffer = create_buffer(device, elements * stride, VK_BUFFER_USAGE_SHADER_DEVICE_ADDRESS_BIT, MemoryUse::device);
     if (!buffer.ok()) {
-      return error(buffer.status().code, cat(what, " (", mib(a.bytes()), " on the device): ", buffer.status().message));
+      const bool memory = buffer.status().code == Code::out_of_memory;
+      return error(buffer.status().code, cat(what, " (", mib(a.bytes()), " on the device): ", buffer.status().message,
+                                             memory ? "; split the mesh over ranks (mpirun -np N pbvr render) or use a "
+                                                      "device with more memory"
+                                                    : ""));
     }
     a.segments.push_back(std::move(*buffer));
   }

@@ -107,10 +107,14 @@ core::Status CellRenderer::count(const gpu::RenderParams& params, double* second
   const Buffer* buffers[] = {&projector_->params(), &projector_->table_buffer(), &moments_};
   gpu::PassConstants pass{};
   arrays_.fill(pass);
-  PBVR_TRY(submit_and_wait(projector_->device(), [&](VkCommandBuffer cmd) {
-    dispatch_items(projector_->device(), cmd, count_, buffers, pass, cell_count_);
-    compute_barrier(cmd);
-  }));
+  // In chunks of cells, so that no submission runs long (kSubmitTimeout): a hexahedron costs
+  // lavapipe about 8 us here, 22M of them three minutes.
+  for (std::uint64_t first = 0; first < cell_count_; first += kCellsPerSubmission) {
+    PBVR_TRY(submit_and_wait(projector_->device(), [&](VkCommandBuffer cmd) {
+      dispatch_items(projector_->device(), cmd, count_, buffers, pass, first, std::min(kCellsPerSubmission, cell_count_ - first));
+      compute_barrier(cmd);
+    }));
+  }
   std::vector<gpu::CellCount> counts(cell_count_);
   PBVR_TRY(download(projector_->device(), counts_, std::as_writable_bytes(std::span(counts))));
   sigma_volume_ = 0.0;
@@ -161,8 +165,10 @@ core::Result<core::Image> CellRenderer::render(const core::Camera& camera, const
   const auto cell_total = static_cast<std::uint32_t>(cell_count_);
   const auto runs = static_cast<std::uint32_t>((cell_count_ + PBVR_CELL_RUN - 1) / PBVR_CELL_RUN);
   Device& device = projector_->device();
-  auto image = projector_->run(camera, options, params, [&](VkCommandBuffer cmd, const gpu::PassConstants& pass) {
-    for (std::uint32_t b = 0; b < pass.reps_in_pass; ++b) {
+  // One repetition per submission: its count, scan and generation.
+  const Splat splat{[](const gpu::PassConstants& pass) { return SplatWork{pass.reps_in_pass, 1}; },
+                    [&](VkCommandBuffer cmd, const gpu::PassConstants& pass, std::uint64_t first, std::uint64_t count) {
+    for (auto b = static_cast<std::uint32_t>(first); b < first + count; ++b) {
       gpu::PassConstants rep{pass.repetition_base + b, pass.reps_in_pass, 0, cell_total, b};
       arrays_.fill(rep);
       rep_count_.dispatch(device, cmd, count_buffers, &rep, sizeof rep, groups_for(runs, PBVR_WORKGROUP_SIZE));
@@ -174,7 +180,8 @@ core::Result<core::Image> CellRenderer::render(const core::Camera& camera, const
       generate_.dispatch_indirect(device, cmd, generate_buffers, &rep, sizeof rep, dispatch_);
       compute_barrier(cmd);
     }
-  }, stats);
+  }};
+  auto image = projector_->run(camera, options, params, splat, stats);
   if (stats != nullptr) {
     stats->count_s = count_s;
     stats->expected_particles = expected;

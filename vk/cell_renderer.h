@@ -30,6 +30,8 @@ inline constexpr double kAutoParticlesPerSample = 16.0;
 // they number at most the expected count (the budget) plus one per cell (randomised rounding).
 inline constexpr std::uint64_t kMaxCells = std::uint64_t{1} << 30;
 inline constexpr std::uint64_t kMaxCellParticles = std::uint64_t{1} << 31;
+// Cells one submission of the count pass handles at most.
+inline constexpr std::uint64_t kCellsPerSubmission = std::uint64_t{1} << 20;
 
 struct CellSettings {
   Sampler sampler = Sampler::uniform;

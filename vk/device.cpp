@@ -327,6 +327,7 @@ core::Result<std::unique_ptr<Device>> create_device(const DeviceRequest& request
   vkGetPhysicalDeviceProperties2(dev->physical, &props2);
   const VkPhysicalDeviceProperties& props = props2.properties;
   dev->caps.max_storage_buffer_range = props.limits.maxStorageBufferRange;
+  dev->caps.pass_sample_bytes = std::min<std::uint64_t>(std::uint64_t{64} << 20, props.limits.maxStorageBufferRange);
   // Vulkan guarantees 2^30 for both limits (maxBufferSize since 1.3; before, 2^30 is safe).
   const std::uint64_t segment_most = std::min<std::uint64_t>(
       {maintenance3.maxMemoryAllocationSize, has_maintenance4 ? maintenance4.maxBufferSize : std::uint64_t{1} << 30,

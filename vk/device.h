@@ -35,6 +35,9 @@ struct DeviceCaps {
   // within maxMemoryAllocationSize and maxBufferSize (at most 2^31). Tests lower it to split
   // small arrays; at least 5 (a segment holds one record of every kind).
   std::uint32_t segment_log2 = 0;
+  // Bytes of sample buffers one pass uses at most (vk::pass_layout): 64 MiB, or less where the
+  // storage range is smaller. Tests lower it to render small images in bands.
+  std::uint64_t pass_sample_bytes = 0;
   std::uint32_t max_workgroup_count[3] = {0, 0, 0};
   std::uint32_t max_push_constants = 0;
   double timestamp_period_ns = 0.0;  // 0: no timestamps on the compute queue

@@ -85,10 +85,15 @@ core::Result<core::Image> NodeRenderer::render(const core::Camera& camera, const
   const gpu::RenderParams params = core::render_params(camera, projector_->table(), options);
   const Buffer* buffers[] = {&projector_->params(), &projector_->table_buffer(), &projector_->samples(), &projector_->counters(),
                              &projector_->large_queue()};
-  return projector_->run(camera, options, params, [&](VkCommandBuffer cmd, gpu::PassConstants pass) {
-    arrays_.fill(pass);
-    dispatch_items(projector_->device(), cmd, splat_, buffers, pass, node_count_);
-  }, stats);
+  const Splat splat{
+      [this](const gpu::PassConstants& pass) {
+        return SplatWork{node_count_, std::max<std::uint64_t>(1, kParticlesPerSubmission / pass.reps_in_pass)};
+      },
+      [&](VkCommandBuffer cmd, gpu::PassConstants pass, std::uint64_t first, std::uint64_t count) {
+        arrays_.fill(pass);
+        dispatch_items(projector_->device(), cmd, splat_, buffers, pass, first, count);
+      }};
+  return projector_->run(camera, options, params, splat, stats);
 }
 
 }  // namespace pbvr::vk

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "pbvr_shaders/embedded.h"
+#include "vk/array.h"
 #include "shaders/shared/limits.h"
 
 namespace pbvr::vk {
@@ -21,8 +22,6 @@ using core::Code;
 using core::cat;
 using core::error;
 
-// Sample buffers of one pass are capped at this many bytes (and the device's storage range).
-constexpr std::uint64_t kSampleBudget = std::uint64_t{64} << 20;
 // The queue of large particles starts with this many entries and grows to at most kLargeBudget
 // bytes; a pass that queues more runs again with fewer repetitions.
 constexpr std::uint64_t kLargeInitial = 4096;
@@ -38,28 +37,22 @@ std::uint64_t sample_buffer_bytes(std::uint32_t width, std::uint32_t height, std
   return std::uint64_t{width} * subpixel * height * subpixel * sizeof(std::uint64_t);
 }
 
-core::Result<std::uint32_t> reps_per_pass(const Device& device, std::uint32_t width, std::uint32_t height, std::uint32_t subpixel,
-                                          int repetitions) {
-  const std::uint64_t sample_bytes = sample_buffer_bytes(width, height, subpixel);
-  const std::uint64_t budget = std::min<std::uint64_t>(kSampleBudget, device.caps.max_storage_buffer_range);
-  if (sample_bytes > budget) {
-    // What does fit: the largest image of the same aspect at this level, and level 1.
-    const double scale = std::sqrt(static_cast<double>(budget) / static_cast<double>(sample_bytes));
-    auto fit_w = static_cast<std::uint32_t>(width * scale), fit_h = static_cast<std::uint32_t>(height * scale);
-    while (fit_w > 0 && fit_h > 0 && sample_buffer_bytes(fit_w, fit_h, subpixel) > budget) {
-      if (fit_w > fit_h) --fit_w;
-      else --fit_h;
-    }
-    std::string fits = fit_w > 0 && fit_h > 0 ? cat(": at this level an image of at most ", fit_w, "x", fit_h, " fits") : "";
-    if (subpixel > 1 && sample_buffer_bytes(width, height, 1) <= budget) {
-      fits += cat(fits.empty() ? ": " : ", or ", "this size at subpixel level 1");
-    }
-    return error(Code::unsupported, cat("one repetition of ", width, "x", height, " at subpixel level ", subpixel, " needs ",
-                                        sample_bytes >> 20, " MiB of samples, more than the ", budget >> 20,
-                                        " MiB pbvr uses per pass", fits));
+core::Result<PassLayout> pass_layout(const Device& device, std::uint32_t width, std::uint32_t height, std::uint32_t subpixel,
+                                     int repetitions) {
+  const std::uint64_t budget = device.caps.pass_sample_bytes;
+  const std::uint64_t image = sample_buffer_bytes(width, height, subpixel);
+  if (image <= budget) {
+    const auto k = std::clamp<std::uint64_t>(budget / image, 1,
+                                             std::min<std::uint64_t>(PBVR_MAX_REPS_PER_PASS, static_cast<std::uint64_t>(repetitions)));
+    return PassLayout{static_cast<std::uint32_t>(k), height};
   }
-  return static_cast<std::uint32_t>(std::clamp<std::uint64_t>(
-      budget / sample_bytes, 1, std::min<std::uint64_t>(PBVR_MAX_REPS_PER_PASS, static_cast<std::uint64_t>(repetitions))));
+  // One repetition in bands of rows, each within the budget.
+  const std::uint64_t row = sample_buffer_bytes(width, 1, subpixel);
+  if (row > budget) {
+    return error(Code::unsupported, cat("one row of ", width, " pixels at subpixel level ", subpixel, " needs ", mib(row),
+                                        " of samples, more than the ", mib(budget), " pbvr uses per pass: lower --size or --subpixel"));
+  }
+  return PassLayout{1, static_cast<std::uint32_t>(budget / row)};
 }
 
 std::pair<std::uint32_t, std::uint32_t> grid_for(std::uint64_t groups, std::uint32_t max_x) {
@@ -68,11 +61,11 @@ std::pair<std::uint32_t, std::uint32_t> grid_for(std::uint64_t groups, std::uint
 }
 
 void dispatch_items(const Device& device, VkCommandBuffer cmd, const ComputePipeline& pipeline,
-                    std::span<const Buffer* const> buffers, gpu::PassConstants pass, std::uint64_t items) {
+                    std::span<const Buffer* const> buffers, gpu::PassConstants pass, std::uint64_t first, std::uint64_t count) {
   const std::uint64_t per_dispatch = std::uint64_t{device.caps.max_workgroup_count[0]} * PBVR_WORKGROUP_SIZE;
-  for (std::uint64_t first = 0; first < items; first += per_dispatch) {
-    pass.item_offset = static_cast<std::uint32_t>(first);
-    pass.item_count = static_cast<std::uint32_t>(std::min(per_dispatch, items - first));
+  for (std::uint64_t done = 0; done < count; done += per_dispatch) {
+    pass.item_offset = static_cast<std::uint32_t>(first + done);
+    pass.item_count = static_cast<std::uint32_t>(std::min(per_dispatch, count - done));
     pipeline.dispatch(device, cmd, buffers, &pass, sizeof pass, groups_for(pass.item_count, PBVR_WORKGROUP_SIZE));
   }
 }
@@ -83,8 +76,6 @@ SpecializationConstant depth_test_constant(const Device& device) {
 
 core::Result<std::unique_ptr<Projector>> Projector::create(Device& device) {
   std::unique_ptr<Projector> p(new Projector(device));
-  PBVR_ASSIGN_OR_RETURN(p->accumulate_, create_compute_pipeline(device, shaders::accumulate, 4, sizeof(gpu::PassConstants)));
-  PBVR_ASSIGN_OR_RETURN(p->resolve_, create_compute_pipeline(device, shaders::resolve, 4, sizeof(gpu::PassConstants)));
   PBVR_ASSIGN_OR_RETURN(p->large_splat_, create_compute_pipeline(device, shaders::large_splat, 3, sizeof(gpu::PassConstants),
                                                                  std::array{depth_test_constant(device)}));
   PBVR_TRY(p->reserve_large(kLargeInitial));
@@ -110,7 +101,8 @@ core::Status Projector::reserve_large(std::uint64_t count) {
 
 std::uint64_t Projector::device_bytes() const {
   std::uint64_t total = 0;
-  for (const Buffer* b : {&params_, &table_, &counters_, &samples_, &sums_, &rgba_, &depth_, &large_}) total += b->bytes;
+  for (const Buffer* b : {&params_, &table_, &counters_, &samples_, &large_}) total += b->bytes;
+  for (const DeviceArray* a : {&sums_, &rgba_, &depth_}) total += a->bytes();
   return total;
 }
 
@@ -141,24 +133,46 @@ core::Status Projector::prepare(const core::Camera& camera, const RenderOptions&
   }
   const auto width = static_cast<std::uint32_t>(camera.width), height = static_cast<std::uint32_t>(camera.height);
   const auto subpixel = static_cast<std::uint32_t>(options.subpixel_level);
-  PBVR_ASSIGN_OR_RETURN(const std::uint32_t k, reps_per_pass(device_, width, height, subpixel, options.repetitions));
-  if (width != image_w_ || height != image_h_ || subpixel != image_l_ || k > reps_per_pass_) {
+  PBVR_ASSIGN_OR_RETURN(const PassLayout layout, pass_layout(device_, width, height, subpixel, options.repetitions));
+  if (options.composite && layout.band_rows < height) {
+    return error(Code::unsupported, cat("a distributed render composites whole images, and one repetition of ", width, "x", height,
+                                        " at subpixel level ", subpixel, " needs ", mib(sample_buffer_bytes(width, height, subpixel)),
+                                        " of samples, more than the ", mib(device_.caps.pass_sample_bytes),
+                                        " pbvr uses per pass: lower --size or --subpixel"));
+  }
+  if (width != image_w_ || height != image_h_ || subpixel != image_l_ || layout.reps > reps_per_pass_ || layout.band_rows != band_rows_) {
     const std::uint64_t pixels = std::uint64_t{width} * height;
     // The image's buffers; a failure says which and what to change.
-    const auto image_buffer = [&](const char* what, std::uint64_t bytes, MemoryUse use) -> core::Result<Buffer> {
-      auto b = create_buffer(device_, bytes, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, use);
-      if (b.ok()) return b;
-      return error(b.status().code, cat("a ", width, "x", height, " image at subpixel level ", subpixel, ": the ", what, ": ",
-                                        b.status().message, "; lower --size or --subpixel"));
+    const auto fail = [&](const char* what, const core::Status& s) {
+      return error(s.code, cat("a ", width, "x", height, " image at subpixel level ", subpixel, ": the ", what, ": ", s.message,
+                               "; lower --size or --subpixel"));
     };
-    PBVR_ASSIGN_OR_RETURN(samples_, image_buffer("sample buffers", sample_buffer_bytes(width, height, subpixel) * k, MemoryUse::device));
-    PBVR_ASSIGN_OR_RETURN(sums_, image_buffer("per-pixel sums", pixels * 32, MemoryUse::device));
-    PBVR_ASSIGN_OR_RETURN(rgba_, image_buffer("colours", pixels * 16, MemoryUse::readback));
-    PBVR_ASSIGN_OR_RETURN(depth_, image_buffer("depths", pixels * 4, MemoryUse::readback));
+    auto samples = create_buffer(device_, sample_buffer_bytes(width, layout.band_rows, subpixel) * layout.reps,
+                                 VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, MemoryUse::device);
+    if (!samples.ok()) return fail("sample buffers", samples.status());
+    samples_ = std::move(*samples);
+    const auto image_array = [&](DeviceArray& out, const char* what, std::uint64_t count, std::uint32_t stride) {
+      auto a = create_array(device_, what, count, stride);
+      if (!a.ok()) return fail(what, a.status());
+      out = std::move(*a);
+      return core::Status::success();
+    };
+    PBVR_TRY(image_array(sums_, "per-pixel sums", 2 * pixels, sizeof(glm::vec4)));
+    PBVR_TRY(image_array(rgba_, "colours", pixels, sizeof(glm::vec4)));
+    PBVR_TRY(image_array(depth_, "depths", pixels, sizeof(float)));
+    std::array<const DeviceArray*, PBVR_ARRAY_SLOTS> slots{};
+    slots[PBVR_ARRAY_SUMS] = &sums_;
+    slots[PBVR_ARRAY_RGBA] = &rgba_;
+    slots[PBVR_ARRAY_DEPTH] = &depth_;
+    PBVR_ASSIGN_OR_RETURN(image_arrays_, ArrayTable::create(device_, slots));
+    const auto constants = image_arrays_.constants();
+    PBVR_ASSIGN_OR_RETURN(accumulate_, create_compute_pipeline(device_, shaders::accumulate, 3, sizeof(gpu::PassConstants), constants));
+    PBVR_ASSIGN_OR_RETURN(resolve_, create_compute_pipeline(device_, shaders::resolve, 1, sizeof(gpu::PassConstants), constants));
     image_w_ = width;
     image_h_ = height;
     image_l_ = subpixel;
-    reps_per_pass_ = k;
+    reps_per_pass_ = layout.reps;
+    band_rows_ = layout.band_rows;
   }
   return core::Status::success();
 }
@@ -175,11 +189,10 @@ core::Status Projector::composite_pass(const CompositeHook& hook, core::Status l
 struct Projector::Run {
   const RenderOptions& options;
   const gpu::RenderParams& params;
-  const SplatRecorder& splat;
+  const Splat& splat;
   std::chrono::steady_clock::time_point projection_started;
-  // The pixels accumulated and resolved (options' rows of the image) and their dispatch grid.
-  std::uint32_t first_pixel = 0, pixels = 0;
-  std::pair<std::uint32_t, std::uint32_t> pixel_grid;
+  // The pixel rows accumulated and resolved (options' rows of the image).
+  std::uint32_t first_row = 0, last_row = 0;
   std::uint32_t k_limit = 0;  // repetitions per pass, lowered when the large queue cannot grow
   int done = 0, passes = 0, reruns = 0;
   std::uint64_t large_total = 0;
@@ -192,7 +205,7 @@ struct Projector::Run {
 };
 
 core::Result<core::Image> Projector::run(const core::Camera& camera, const RenderOptions& options, gpu::RenderParams p,
-                                         const SplatRecorder& splat, RenderStats* stats) {
+                                         const Splat& splat, RenderStats* stats) {
   const auto started = std::chrono::steady_clock::now();
   std::memcpy(params_.mapped, &p, sizeof p);
   std::memset(counters_.mapped, 0, sizeof(gpu::RenderCounters));
@@ -200,10 +213,8 @@ core::Result<core::Image> Projector::run(const core::Camera& camera, const Rende
   run.upload_s = seconds_since(started);
 
   run.projection_started = std::chrono::steady_clock::now();
-  const std::uint32_t last_row = std::min(options.last_row, p.height), first_row = std::min(options.first_row, last_row);
-  run.first_pixel = first_row * p.width;
-  run.pixels = (last_row - first_row) * p.width;
-  run.pixel_grid = grid_for(groups_for(run.pixels, PBVR_WORKGROUP_SIZE), device_.caps.max_workgroup_count[0]);
+  run.last_row = std::min(options.last_row, p.height);
+  run.first_row = std::min(options.first_row, run.last_row);
   run.k_limit = reps_per_pass_;
   while (run.done < options.repetitions) {
     PBVR_ASSIGN_OR_RETURN(const bool completed, run_pass(run));
@@ -233,60 +244,104 @@ core::Status Projector::submit(Run& run, double* elapsed) {
   return core::Status::success();
 }
 
+namespace {
+
+// Threads for the pixels of rows [first_row, last_row): the accumulate's and resolve's dispatch.
+struct PixelRange {
+  gpu::PassConstants pass;  // item_offset, item_count: the pixels
+  std::pair<std::uint32_t, std::uint32_t> grid;
+};
+PixelRange pixel_range(const Device& device, const ArrayTable& arrays, gpu::PassConstants pass, std::uint32_t width,
+                       std::uint32_t first_row, std::uint32_t last_row) {
+  pass.item_offset = first_row * width;
+  pass.item_count = last_row > first_row ? (last_row - first_row) * width : 0;
+  arrays.fill(pass);
+  return {pass, grid_for(groups_for(pass.item_count, PBVR_WORKGROUP_SIZE), device.caps.max_workgroup_count[0])};
+}
+
+}  // namespace
+
 core::Result<bool> Projector::run_pass(Run& run) {
   const RenderOptions& options = run.options;
   const auto k = std::min<std::uint32_t>(run.k_limit, static_cast<std::uint32_t>(options.repetitions - run.done));
-  const bool first = run.done == 0;
-  const gpu::PassConstants pass{static_cast<std::uint32_t>(options.first_repetition + run.done), k, run.first_pixel, run.pixels, 0};
+  const std::uint32_t height = run.params.height;
+  for (std::uint32_t band = 0; band < height; band += band_rows_) {
+    gpu::RenderParams p = run.params;
+    p.band_first_row = band;
+    p.band_rows = std::min(band_rows_, height - band);
+    std::memcpy(params_.mapped, &p, sizeof p);  // the submissions before have completed
+    PBVR_ASSIGN_OR_RETURN(const bool completed, run_band(run, p, k));
+    if (!completed) return false;
+  }
+  run.done += static_cast<int>(k);
+  ++run.passes;
+  return true;
+}
+
+core::Result<bool> Projector::run_band(Run& run, const gpu::RenderParams& p, std::uint32_t k) {
+  const RenderOptions& options = run.options;
+  const bool first = run.done == 0 && p.band_first_row == 0;
+  const gpu::PassConstants pass{static_cast<std::uint32_t>(options.first_repetition + run.done), k, 0, 0, 0};
   auto* counters = reinterpret_cast<gpu::RenderCounters*>(counters_.mapped);
-  const gpu::RenderCounters before = *counters;
-  run.phases.push_back([this, &run, first, k](VkCommandBuffer cmd) {
-    if (first) {
-      timestamps_->reset(cmd);
-      timestamps_->write(cmd, 0);
-      vkCmdFillBuffer(cmd, sums_.handle, 0, VK_WHOLE_SIZE, 0);
+  const std::uint64_t band_bytes = sample_buffer_bytes(p.width, p.band_rows, p.subpixel) * k;
+  core::Status splatted = core::Status::success();
+  std::uint32_t queued = 0;
+  for (;;) {
+    const gpu::RenderCounters before = *counters;
+    run.phases.push_back([this, first, band_bytes](VkCommandBuffer cmd) {
+      if (first) {
+        timestamps_->reset(cmd);
+        timestamps_->write(cmd, 0);
+        for (const Buffer& b : sums_.segments) vkCmdFillBuffer(cmd, b.handle, 0, VK_WHOLE_SIZE, 0);
+      }
+      vkCmdFillBuffer(cmd, samples_.handle, 0, band_bytes, 0xFFFFFFFFu);
+      vkCmdFillBuffer(cmd, counters_.handle, offsetof(gpu::RenderCounters, large), sizeof(std::uint32_t), 0);
+      compute_barrier(cmd);
+    });
+    // With a composite, clear and splat go in one submission: every failure must reach the hook.
+    if (options.profile_phases && !options.composite) PBVR_TRY(submit(run, &run.clear_s));
+    const SplatWork work = run.splat.work(pass);
+    for (std::uint64_t item = 0; item < work.items && splatted.ok(); item += work.per_submission) {
+      const std::uint64_t count = std::min(work.per_submission, work.items - item);
+      run.phases.push_back([&run, pass, item, count](VkCommandBuffer cmd) {
+        run.splat.record(cmd, pass, item, count);
+        compute_barrier(cmd);
+      });
+      splatted = submit(run, options.profile_phases ? &run.splat_s : nullptr);
     }
-    vkCmdFillBuffer(cmd, samples_.handle, 0, std::uint64_t{run.params.sample_count} * 8 * k, 0xFFFFFFFFu);
-    vkCmdFillBuffer(cmd, counters_.handle, offsetof(gpu::RenderCounters, large), sizeof(std::uint32_t), 0);
-    compute_barrier(cmd);
-  });
-  // With a composite, clear and splat go in one submission: every failure must reach the hook.
-  if (options.profile_phases && !options.composite) PBVR_TRY(submit(run, &run.clear_s));
-  run.phases.push_back([&run, pass](VkCommandBuffer cmd) {
-    run.splat(cmd, pass);
-    compute_barrier(cmd);
-  });
-  core::Status splatted = submit(run, options.profile_phases ? &run.splat_s : nullptr);
-  const std::uint32_t queued = splatted.ok() ? counters->large : 0u;
-  if (queued > large_.bytes / sizeof(gpu::LargeParticle)) {
-    // The queue was too short: enlarge it (or, beyond its budget, take fewer repetitions, but
-    // not in a composite, whose ranks must agree on them) and run the pass again from the same
-    // state. The particles are the same, so is the image.
+    if (work.items == 0) splatted = submit(run, options.profile_phases ? &run.splat_s : nullptr);  // the clear
+    queued = splatted.ok() ? counters->large : 0u;
+    if (queued <= large_.bytes / sizeof(gpu::LargeParticle)) break;
+    // The queue was too short: enlarge it and run the band again from the same state (the
+    // particles are the same, so is the image); beyond its budget, take fewer repetitions, but
+    // not in a composite, whose ranks must agree on them, nor once a band is accumulated.
     *counters = before;
     ++run.reruns;
     splatted = reserve_large(queued);
-    if (splatted.ok()) return false;
-    if (k > 1 && !options.composite) {
+    if (splatted.ok()) continue;
+    if (k > 1 && !options.composite && band_rows_ >= p.height) {
       run.k_limit = (k + 1) / 2;
       return false;
     }
+    queued = 0;
+    break;
   }
   if (splatted.ok() && queued > 0) splatted = splat_large(run, pass, queued);
   if (options.composite) {
     const auto t = std::chrono::steady_clock::now();
-    PBVR_TRY(composite_pass(options.composite, std::move(splatted), run.params, k));
+    PBVR_TRY(composite_pass(options.composite, std::move(splatted), p, k));
     run.composite_s += seconds_since(t);
   } else {
     PBVR_TRY(splatted);
   }
-  const Buffer* accumulate_buffers[] = {&params_, &table_, &samples_, &sums_};
-  run.phases.push_back([this, &run, accumulate_buffers, pass](VkCommandBuffer cmd) {
-    accumulate_.dispatch(device_, cmd, accumulate_buffers, &pass, sizeof pass, run.pixel_grid.first, run.pixel_grid.second);
+  const Buffer* accumulate_buffers[] = {&params_, &table_, &samples_};
+  const PixelRange pixels = pixel_range(device_, image_arrays_, pass, p.width, std::max(p.band_first_row, run.first_row),
+                                        std::min(p.band_first_row + p.band_rows, run.last_row));
+  run.phases.push_back([this, accumulate_buffers, pixels](VkCommandBuffer cmd) {
+    accumulate_.dispatch(device_, cmd, accumulate_buffers, &pixels.pass, sizeof pixels.pass, pixels.grid.first, pixels.grid.second);
     compute_barrier(cmd);
   });
   PBVR_TRY(submit(run, options.profile_phases ? &run.accumulate_s : nullptr));
-  run.done += static_cast<int>(k);
-  ++run.passes;
   return true;
 }
 
@@ -305,15 +360,14 @@ core::Status Projector::splat_large(Run& run, const gpu::PassConstants& pass, st
 }
 
 core::Status Projector::resolve(const Run& run, gpu::RenderParams& p) {
-  if (run.done < run.options.repetitions) {
-    // The resolve averages over the repetitions done.
-    p.repetitions = static_cast<std::uint32_t>(run.done);
-    std::memcpy(params_.mapped, &p, sizeof p);
-  }
-  const Buffer* resolve_buffers[] = {&params_, &sums_, &rgba_, &depth_};
+  // The resolve averages over the repetitions done (fewer than R when the time budget ran out),
+  // with the whole image's parameters (the passes left the last band's).
+  p.repetitions = static_cast<std::uint32_t>(run.done);
+  std::memcpy(params_.mapped, &p, sizeof p);
+  const Buffer* resolve_buffers[] = {&params_};
+  const PixelRange pixels = pixel_range(device_, image_arrays_, gpu::PassConstants{}, p.width, run.first_row, run.last_row);
   return submit_and_wait(device_, [&](VkCommandBuffer cmd) {
-    const gpu::PassConstants rows{0, 0, run.first_pixel, run.pixels, 0};
-    resolve_.dispatch(device_, cmd, resolve_buffers, &rows, sizeof rows, run.pixel_grid.first, run.pixel_grid.second);
+    resolve_.dispatch(device_, cmd, resolve_buffers, &pixels.pass, sizeof pixels.pass, pixels.grid.first, pixels.grid.second);
     compute_barrier(cmd);
     timestamps_->write(cmd, 1);
   });
@@ -329,6 +383,7 @@ void Projector::fill_stats(const Run& run, RenderStats& stats) const {
   stats.pass_reruns = run.reruns;
   stats.passes = run.passes;
   stats.reps_per_pass = static_cast<int>(reps_per_pass_);
+  stats.bands = static_cast<int>((image_h_ + band_rows_ - 1) / band_rows_);
   stats.repetitions = run.done;
   stats.upload_s = run.upload_s;
   stats.projection_s = run.projection_s;

@@ -2,7 +2,8 @@
 // colour) values cleared per pass, the mode's splat dispatches, accumulation of the K
 // repetitions, the final resolve, and the readback of RGBA + depth. A mode (node particles,
 // cell particles) supplies only its splat. Memory does not grow with R: K is set by a byte
-// budget, and the repetitions run in passes of K.
+// budget, and the repetitions run in passes of K; an image whose one repetition exceeds the
+// budget runs each repetition in bands of rows.
 #pragma once
 
 #include <cstdint>
@@ -15,6 +16,7 @@
 #include "core/image/camera.h"
 #include "core/image/image.h"
 #include "core/particles/render_params.h"
+#include "vk/array.h"
 #include "vk/buffer.h"
 #include "vk/commands.h"
 #include "vk/device.h"
@@ -66,6 +68,7 @@ struct RenderStats {
   int pass_reruns = 0;      // passes run again after enlarging the queue of large particles
   int passes = 0;
   int reps_per_pass = 0;
+  int bands = 1;  // bands of rows per pass (one unless a repetition's samples exceed the budget)
   int repetitions = 0;  // done: R, or fewer when the time budget ran out
   double upload_s = 0.0, projection_s = 0.0, readback_s = 0.0;
   double clear_s = 0.0, splat_s = 0.0, accumulate_s = 0.0;  // with profile_phases
@@ -73,9 +76,23 @@ struct RenderStats {
   double device_projection_s = 0.0;  // GPU timestamps around all passes; 0 without timestamps
 };
 
-// Records a mode's splat for repetitions [pass.repetition_base, + pass.reps_in_pass) into the
-// pass's sample buffers k = 0.. .
-using SplatRecorder = std::function<void(VkCommandBuffer, const gpu::PassConstants&)>;
+// A mode's splat for repetitions [pass.repetition_base, + pass.reps_in_pass) into the pass's
+// sample buffers k = 0.. . The projector submits it in chunks of the mode's work, so that no
+// submission runs long: each is waited for at most kSubmitTimeout (vk/commands.h), and a mesh of
+// tens of millions of cells on a CPU device would pass that in one.
+struct SplatWork {
+  std::uint64_t items = 1;           // node mode: nodes; cell mode: the pass's repetitions
+  std::uint64_t per_submission = 1;  // items one submission records
+};
+struct Splat {
+  std::function<SplatWork(const gpu::PassConstants&)> work;
+  // Records items [first, first + count) of the pass's work.
+  std::function<void(VkCommandBuffer, const gpu::PassConstants&, std::uint64_t first, std::uint64_t count)> record;
+};
+
+// Particles one submission of a splat places at most (node mode: nodes x repetitions of the
+// pass): seconds on lavapipe, milliseconds on a GPU.
+inline constexpr std::uint64_t kParticlesPerSubmission = std::uint64_t{1} << 24;
 
 // The specialisation of every pass with a depth test (shaders/include/depth_test.glsl): load the
 // sample before its atomic, except on CPU implementations.
@@ -94,7 +111,7 @@ class Projector {
   core::Status prepare(const core::Camera& camera, const RenderOptions& options);
   // Runs the repetitions (after prepare()) and reads back.
   core::Result<core::Image> run(const core::Camera& camera, const RenderOptions& options, gpu::RenderParams params,
-                                const SplatRecorder& splat, RenderStats* stats);
+                                const Splat& splat, RenderStats* stats);
 
   // Bindings the modes' splat passes use.
   const Buffer& params() const { return params_; }
@@ -115,40 +132,51 @@ class Projector {
   struct Run;
   // Submits the phases recorded so far, adding the time to `elapsed` unless null.
   core::Status submit(Run& run, double* elapsed);
-  // One pass of K repetitions: clear, splat, large particles, composite, accumulate. false: the
-  // queue of large particles overflowed and the pass must run again.
+  // One pass of K repetitions, band by band. false: the queue of large particles overflowed
+  // beyond its budget and the pass must run again with fewer repetitions.
   core::Result<bool> run_pass(Run& run);
+  // One band of rows of a pass (p.band_first_row): clear, splat, large particles, composite,
+  // accumulate; a band whose large particles overflow the queue runs again with a longer one.
+  core::Result<bool> run_band(Run& run, const gpu::RenderParams& p, std::uint32_t k);
   core::Status splat_large(Run& run, const gpu::PassConstants& pass, std::uint32_t queued);
   // The resolve of the repetitions done (fewer than asked when the time budget ran out).
   core::Status resolve(const Run& run, gpu::RenderParams& p);
   void fill_stats(const Run& run, RenderStats& stats) const;
 
   Device& device_;
-  ComputePipeline accumulate_, resolve_, large_splat_;
-  Buffer params_, table_, counters_, samples_, sums_, rgba_, depth_, large_;
+  ComputePipeline accumulate_, resolve_, large_splat_;  // accumulate_ and resolve_: made by prepare()
+  Buffer params_, table_, counters_, samples_, large_;
+  DeviceArray sums_, rgba_, depth_;  // per pixel (arrays.glsl), whatever the image size
+  ArrayTable image_arrays_;
   std::unique_ptr<Timestamps> timestamps_;
   core::TransferTable table_info_;
   std::vector<std::uint64_t> host_samples_;  // a pass's samples on the host, for the composite hook
   bool has_table_ = false;
   std::uint64_t last_upload_bytes_ = 0;
-  std::uint32_t image_w_ = 0, image_h_ = 0, image_l_ = 0, reps_per_pass_ = 0;
+  std::uint32_t image_w_ = 0, image_h_ = 0, image_l_ = 0, reps_per_pass_ = 0, band_rows_ = 0;
 };
 
 // Bytes of one repetition's sample buffer: W L x H L packed samples.
 std::uint64_t sample_buffer_bytes(std::uint32_t width, std::uint32_t height, std::uint32_t subpixel);
 
-// K, the repetitions per pass: as many sample buffers of one repetition as the per-pass byte
-// budget (and the device's storage range) holds, at most PBVR_MAX_REPS_PER_PASS and
-// `repetitions`; unsupported when not even one fits.
-core::Result<std::uint32_t> reps_per_pass(const Device& device, std::uint32_t width, std::uint32_t height, std::uint32_t subpixel,
-                                          int repetitions);
+// How a render fills its passes within the per-pass budget of samples
+// (DeviceCaps::pass_sample_bytes): K repetitions of the whole image per pass, as many as fit (at
+// most PBVR_MAX_REPS_PER_PASS and `repetitions`), or, when one repetition does not fit, one
+// repetition per pass in bands of rows, each splatting every particle and keeping the samples
+// of its rows. Unsupported when not even one row fits.
+struct PassLayout {
+  std::uint32_t reps = 0;       // K
+  std::uint32_t band_rows = 0;  // pixel rows per band; the image height: one band
+};
+core::Result<PassLayout> pass_layout(const Device& device, std::uint32_t width, std::uint32_t height, std::uint32_t subpixel,
+                                     int repetitions);
 
 // Dispatch size for `groups` workgroups within the per-dimension limit: (x, y) with x * y >= groups.
 std::pair<std::uint32_t, std::uint32_t> grid_for(std::uint64_t groups, std::uint32_t max_x);
 
-// Records one dispatch per chunk of at most max_x workgroups over `items` items (one thread per
-// item), setting pass.item_offset / item_count for each.
+// Records one dispatch per chunk of at most max_x workgroups over items [first, first + count)
+// (one thread per item), setting pass.item_offset / item_count for each.
 void dispatch_items(const Device& device, VkCommandBuffer cmd, const ComputePipeline& pipeline,
-                    std::span<const Buffer* const> buffers, gpu::PassConstants pass, std::uint64_t items);
+                    std::span<const Buffer* const> buffers, gpu::PassConstants pass, std::uint64_t first, std::uint64_t count);
 
 }  // namespace pbvr::vk

@@ -33,6 +33,8 @@ gpu::RenderParams render_params(const Camera& camera, const TransferTable& table
   p.shading = s.shading ? 1u : 0u;
   p.background = glm::vec3(s.background);
   p.sample_count = p.width * p.subpixel * p.height * p.subpixel;
+  p.band_first_row = 0;
+  p.band_rows = p.height;
   return p;
 }
 

@@ -304,7 +304,9 @@ class RasterRenderer {
   }
 
   core::Status ensure_targets(std::uint32_t width, std::uint32_t height, std::uint32_t subpixel, int repetitions) {
-    PBVR_ASSIGN_OR_RETURN(const std::uint32_t k, vk::reps_per_pass(device_, width, height, subpixel, repetitions));
+    PBVR_ASSIGN_OR_RETURN(const vk::PassLayout layout, vk::pass_layout(device_, width, height, subpixel, repetitions));
+    if (layout.band_rows < height) return core::error(core::Code::unsupported, "the raster benchmark renders whole images, not bands");
+    const std::uint32_t k = layout.reps;
     if (width == image_w_ && height == image_h_ && subpixel == image_l_ && k <= reps_per_pass_) return core::Status::success();
     const VkExtent2D extent{width * subpixel, height * subpixel};
     const float m = margin();

@@ -3,15 +3,24 @@
 #include <unistd.h>
 
 #include <cstdio>
-
+#include <cstdlib>
 namespace pbvr::cli {
 
 namespace {
-constexpr auto kQuietFor = std::chrono::seconds(2);
+
 constexpr auto kRedraw = std::chrono::milliseconds(500);
+
+double quiet_seconds() {
+  const char* after = std::getenv("PBVR_PROGRESS_AFTER");
+  if (after == nullptr) return 2.0;
+  char* end = nullptr;
+  const double s = std::strtod(after, &end);
+  return end != after && s >= 0.0 ? s : 2.0;
+}
+
 }  // namespace
 
-Progress::Progress(bool enabled) : enabled_(enabled) {
+Progress::Progress(bool enabled) : enabled_(enabled), quiet_for_(quiet_seconds()) {
   if (enabled_) ticker_ = std::thread([this] { run(); });
 }
 
@@ -48,7 +57,7 @@ void Progress::update(double fraction) {
 void Progress::end() {
   if (!enabled_) return;
   const std::lock_guard lock(mutex_);
-  if (active_ && shown_) draw(true);
+  if (active_ && (shown_ || std::chrono::steady_clock::now() - started_ >= quiet_for_)) draw(true);
   active_ = false;
 }
 
@@ -67,7 +76,7 @@ void Progress::run() {
   std::unique_lock lock(mutex_);
   while (!stop_) {
     wake_.wait_for(lock, kRedraw);
-    if (active_ && std::chrono::steady_clock::now() - started_ >= kQuietFor) draw(false);
+    if (active_ && std::chrono::steady_clock::now() - started_ >= quiet_for_) draw(false);
   }
 }
 

@@ -1,7 +1,7 @@
-// Progress on stderr for the CLI's long phases: after a phase has run 2 s, one line, redrawn
-// every half second, with the phase's name, its share done when known, and the time so far; the
-// phase's last line stays when it ends. Off with --quiet, when stderr is not a terminal, and on
-// every rank but 0.
+// Progress on stderr for the CLI's long phases: after a phase has run 2 s ($PBVR_PROGRESS_AFTER
+// seconds, when set), one line, redrawn every half second, with the phase's name, its share done
+// when known, and the time so far; the line of a phase that ran that long stays when it ends. Off
+// with --quiet, when stderr is not a terminal, and on every rank but 0.
 #pragma once
 
 #include <chrono>
@@ -32,6 +32,7 @@ class Progress {
   void run();
 
   const bool enabled_;
+  std::chrono::duration<double> quiet_for_;  // how long a phase runs before it is shown
   std::mutex mutex_;
   std::condition_variable wake_;
   std::thread ticker_;

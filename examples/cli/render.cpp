@@ -58,7 +58,7 @@ nlohmann::json stats_json(const vk::RenderStats& stats) {
           {"particles_capped", stats.capped},       {"particles_culled", stats.culled},
           {"skipped_alpha_zero", stats.skipped_alpha}, {"repetitions", stats.repetitions},
           {"passes", stats.passes},                 {"particles_large", stats.large},
-          {"pass_reruns", stats.pass_reruns}};
+          {"pass_reruns", stats.pass_reruns},       {"bands_per_pass", stats.bands}};
 }
 
 // What the loop over TFs needs of a mode: upload a table, render one image (filling its report).

@@ -29,6 +29,8 @@ layout(buffer_reference, std430, buffer_reference_align = 4) readonly buffer Cel
 layout(buffer_reference, std430, buffer_reference_align = 16) readonly buffer Vec4Element { vec4 value; };
 layout(buffer_reference, std430, buffer_reference_align = 4) buffer CountElement { CellCount value; };
 layout(buffer_reference, std430, buffer_reference_align = 4) buffer UintElement { uint value; };
+layout(buffer_reference, std430, buffer_reference_align = 16) buffer Vec4Out { vec4 value; };
+layout(buffer_reference, std430, buffer_reference_align = 4) buffer FloatOut { float value; };
 
 NodeWords node_words_at(uint i) { return NodeWords(element_address(PBVR_ARRAY_NODES, i, 32u, 5u)); }
 NodeRecord node_record_at(uint i) { return NodeElement(element_address(PBVR_ARRAY_NODES, i, 32u, 5u)).value; }
@@ -44,5 +46,9 @@ uint order_at(uint i) { return UintElement(element_address(PBVR_ARRAY_ORDER, i, 
 CountElement count_element(uint e) { return CountElement(element_address(PBVR_ARRAY_COUNTS, e, 16u, 4u)); }
 UintElement prefix_element(uint e) { return UintElement(element_address(PBVR_ARRAY_PREFIX, e, 4u, 2u)); }
 UintElement block_element(uint b) { return UintElement(element_address(PBVR_ARRAY_BLOCKS, b, 4u, 2u)); }
+// Per pixel: (sum of colours, number of hits) at 2 pixel, (sum of hit depths, 0, 0, 0) at 2 pixel + 1.
+Vec4Out sum_element(uint i) { return Vec4Out(element_address(PBVR_ARRAY_SUMS, i, 16u, 4u)); }
+Vec4Out rgba_element(uint pixel) { return Vec4Out(element_address(PBVR_ARRAY_RGBA, pixel, 16u, 4u)); }
+FloatOut depth_element(uint pixel) { return FloatOut(element_address(PBVR_ARRAY_DEPTH, pixel, 4u, 2u)); }
 
 #endif

@@ -9,4 +9,7 @@
 layout(std430, binding = 0) readonly buffer Params { RenderParams stored_params; };
 RenderParams params;
 void load_params() { params = stored_params; }
+// Every band of rows (RenderParams::band_first_row) visits every particle: the counters count in
+// the first band only.
+bool counting_band() { return params.band_first_row == 0u; }
 #endif

@@ -13,6 +13,12 @@ const uint64_t kEmptySample = 0xFFFFFFFFFFFFFFFFul;
 // share of a composite) is one range.
 uint sample_index(uint s, uint k) { return s * pass.reps_in_pass + k; }
 
+// Sample (x, y) of the image (in samples) within the pass's band of rows (RenderParams::
+// band_first_row), row-major. Needs `params`.
+uint band_sample(int x, int y) {
+  return uint(y - int(params.band_first_row * params.subpixel)) * (params.width * params.subpixel) + uint(x);
+}
+
 uint64_t pack_sample(float depth, uint payload) { return (uint64_t(floatBitsToUint(depth)) << 32) | uint64_t(payload); }
 float sample_depth(uint64_t v) { return uintBitsToFloat(uint(v >> 32)); }
 uint sample_payload(uint64_t v) { return uint(v & 0xFFFFFFFFul); }

@@ -36,12 +36,14 @@ void flush_splat_counts() {
 
 void splat(vec3 center, float radius, uint payload, uint k, int inline_side) {
   Footprint f = footprint(center, radius);
-  if (f.capped) ++splat_capped;
+  bool counting = counting_band();
+  if (f.capped && counting) ++splat_capped;
   if (f.culled) {
-    ++splat_culled;
+    if (counting) ++splat_culled;
     return;
   }
-  ++splat_drawn;
+  if (counting) ++splat_drawn;
+  if (f.y0 > f.y1) return;  // not in this band
   if (f.x1 - f.x0 >= inline_side || f.y1 - f.y0 >= inline_side) {
     // Queued; a queue too short for the pass is seen by the host, which enlarges it and runs
     // the pass again.
@@ -52,14 +54,13 @@ void splat(vec3 center, float radius, uint payload, uint k, int inline_side) {
     return;
   }
   uint64_t value = pack_sample(f.depth, payload);
-  uint row = params.width * params.subpixel;
   // One loop over the footprint's samples, row by row: a SIMD group then runs as many
   // iterations as its largest footprint has samples, not its tallest footprint's rows times its
   // widest footprint's columns.
   if (f.x0 > f.x1 || f.y0 > f.y1) return;
   int x = f.x0, y = f.y0;
   while (y <= f.y1) {
-    if (covers(f, x, y)) depth_test(sample_index(uint(y) * row + uint(x), k), value);
+    if (covers(f, x, y)) depth_test(sample_index(band_sample(x, y), k), value);
     bool wrap = x == f.x1;
     x = wrap ? f.x0 : x + 1;
     y = wrap ? y + 1 : y;

@@ -42,7 +42,11 @@
 #define PBVR_ARRAY_COUNTS 7
 #define PBVR_ARRAY_PREFIX 8
 #define PBVR_ARRAY_BLOCKS 9
-#define PBVR_ARRAY_SLOTS 10
+// The projector's per-pixel arrays (accumulate.comp, resolve.comp).
+#define PBVR_ARRAY_SUMS 10
+#define PBVR_ARRAY_RGBA 11
+#define PBVR_ARRAY_DEPTH 12
+#define PBVR_ARRAY_SLOTS 13
 
 // Threads of the workgroup that splats one large particle: a footprint of the whole sample
 // buffer of a pass (64 MiB: 8M samples) then costs each thread 32768 iterations.

@@ -80,8 +80,10 @@ struct RenderParams {
   uint table_size;
   uint seed;
   uint shading;            // 1: Lambert shading from the node gradients
-  uint pad0;               // background at a multiple of 16 bytes
-  uint pad1;
+  // The pass's band of pixel rows [band_first_row, + band_rows): the rows its sample buffers hold
+  // (the whole image, unless one repetition's samples exceed the per-pass budget, vk/projector.h).
+  uint band_first_row;
+  uint band_rows;
   vec3 background;
   uint sample_count;       // W L x H L: samples per repetition
   float cell_radius;       // process 2: the particle radius (world), after the budget's scaling

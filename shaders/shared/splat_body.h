@@ -89,6 +89,11 @@ PBVR_SHARED Footprint footprint(pbvr_vec3 center, pbvr_real radius) {
   f.x1 = sample_range_end(floor(f.cx + bound - pbvr_real(0.5)), w);
   f.y0 = sample_range_begin(ceil(f.cy - bound - pbvr_real(0.5)), h);
   f.y1 = sample_range_end(floor(f.cy + bound - pbvr_real(0.5)), h);
+  // Then clipped to the pass's band of rows (RenderParams::band_first_row); `culled` stays the
+  // whole image's.
+  int band_lo = int(params.band_first_row * params.subpixel);
+  f.y0 = max(f.y0, band_lo);
+  f.y1 = min(f.y1, band_lo + int(params.band_rows * params.subpixel) - 1);
   // Culled: entirely off-screen. A disc on screen that covers no sample centre is drawn (it
   // just covers nothing), as it should be: no disc is rounded up to a sample.
   f.culled = f.cx + bound < pbvr_real(0.0) || f.cx - bound > w || f.cy + bound < pbvr_real(0.0) || f.cy - bound > h;

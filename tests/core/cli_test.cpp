@@ -198,6 +198,29 @@ TEST(CliRender, ReportIsCheckedBeforeAnyWork) {
   EXPECT_TRUE(json::parse(read_text(report)).contains("renders"));
 }
 
+// Progress goes to a terminal only, and not with --quiet: under a pseudo-terminal (script(1))
+// each phase that ran longer than $PBVR_PROGRESS_AFTER (0 here) leaves its line, with the share of
+// repetitions done; with stderr a pipe, or with --quiet, there is none.
+TEST(CliRender, ProgressOnATerminalOnlyAndNotWithQuiet) {
+  TempDir dir;
+  const std::string render = cli() + " render " + quoted(data_file("vtk/tetraMesh.vtk")) + " --size 16x16 --repetitions 4 --force -o " +
+                             quoted(dir / "out.png");
+  const auto on_terminal = [](const std::string& command) {
+    return run_command("PBVR_PROGRESS_AFTER=0 script -qec \"" + command + "\" /dev/null");
+  };
+  const CommandResult shown = on_terminal(render);
+  ASSERT_EQ(shown.status, 0) << shown.out << shown.err;
+  EXPECT_NE(shown.out.find("pbvr: reading tetraMesh.vtk"), std::string::npos) << shown.out;
+  EXPECT_NE(shown.out.find("pbvr: rendering viridis 100%"), std::string::npos) << shown.out;
+  const CommandResult quiet = on_terminal(render + " --quiet");
+  ASSERT_EQ(quiet.status, 0) << quiet.out << quiet.err;
+  EXPECT_EQ(quiet.out.find("pbvr: rendering"), std::string::npos) << quiet.out;
+  EXPECT_NE(quiet.out.find("wrote "), std::string::npos) << quiet.out;
+  const CommandResult piped = run_command("PBVR_PROGRESS_AFTER=0 " + render);
+  ASSERT_EQ(piped.status, 0) << piped.err;
+  EXPECT_EQ(piped.err.find("pbvr: rendering"), std::string::npos) << piped.err;
+}
+
 // MFEM writes every element with its own node copies; merging must remove every coincident node
 // and keep every cell.
 TEST(CliConvert, MergeNodesRemovesCoincidentNodes) {

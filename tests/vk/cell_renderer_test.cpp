@@ -171,6 +171,30 @@ TEST_F(CellRenderer, SplitArraysRenderTheSameImage) {
   }
 }
 
+// Bands of rows (vk::pass_layout) give the image and the counters of whole passes, for both
+// samplers: every band regenerates the repetition's particles and keeps the samples of its rows.
+TEST_F(CellRenderer, BandsOfRowsRenderTheSameImage) {
+  const Scene s;
+  auto r = renderer(s.mesh, s.scalar, s.tf);
+  for (vk::Sampler sampler : {vk::Sampler::uniform, vk::Sampler::metropolis}) {
+    vk::CellRenderStats whole_stats, band_stats;
+    const core::Image whole = *r->render(s.camera, options(s.dt, 3), cells(sampler), &whole_stats);
+    core::Image banded;
+    {
+      const test::LoweredPassBudget lowered(device(), vk::sample_buffer_bytes(48, 5, 1));
+      auto img = r->render(s.camera, options(s.dt, 3), cells(sampler), &band_stats);
+      ASSERT_TRUE(img.ok()) << img.status().message;
+      banded = *img;
+    }
+    EXPECT_EQ(band_stats.bands, 10) << "sampler " << static_cast<int>(sampler);
+    EXPECT_EQ(whole.rgba, banded.rgba) << "sampler " << static_cast<int>(sampler);
+    EXPECT_EQ(whole.depth, banded.depth);
+    EXPECT_EQ(whole_stats.drawn, band_stats.drawn);
+    EXPECT_EQ(whole_stats.capped, band_stats.capped);
+    EXPECT_EQ(whole_stats.culled, band_stats.culled);
+  }
+}
+
 // One renderer's particle bound is checked before any work.
 TEST_F(CellRenderer, TooManyParticlesPerRepetitionIsAnError) {
   const Scene s;

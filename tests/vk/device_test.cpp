@@ -2,6 +2,7 @@
 // compute pass, and validation messages reaching the test.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <string>
@@ -120,31 +121,35 @@ TEST_F(VulkanLayer, ArraysPassTheBindingLimitAndSplitIntoSegments) {
 }
 
 // Sizes that pass 2^32 are computed in 64 bits: a 65536^2 image at L = 8 is 2^41 bytes of
-// samples per repetition, refused by name, never wrapped into a small buffer.
-TEST_F(VulkanLayer, SampleSizesBeyond32BitsAreRefusedNotWrapped) {
+// samples per repetition, never wrapped into a small buffer: it renders in bands of rows.
+TEST_F(VulkanLayer, SampleSizesBeyond32BitsAreNotWrapped) {
   EXPECT_EQ(vk::sample_buffer_bytes(65536, 65536, 8), std::uint64_t{1} << 41);
-  const auto refused = vk::reps_per_pass(device(), 65536, 65536, 8, 1);
-  ASSERT_FALSE(refused.ok());
-  EXPECT_NE(refused.status().message.find("2097152 MiB of samples"), std::string::npos) << refused.status().message;
+  const auto layout = vk::pass_layout(device(), 65536, 65536, 8, 1);
+  ASSERT_TRUE(layout.ok()) << layout.status().message;
+  EXPECT_EQ(layout->reps, 1u);
+  EXPECT_EQ(vk::sample_buffer_bytes(65536, layout->band_rows, 8), device().caps.pass_sample_bytes);
 }
 
-// An image whose one repetition of samples exceeds the per-pass budget is refused with what does
-// fit: the largest image of its aspect at its level (which then is accepted, and one pixel more
-// per side is not), and level 1 where the full size fits there.
-TEST_F(VulkanLayer, OversizedImageNamesWhatFits) {
-  const auto refused = vk::reps_per_pass(device(), 2048, 1024, 4, 16);
+// The per-pass budget of samples: K repetitions of a small image, one repetition in bands of
+// rows of a large one (each band as many rows as fit), and a clear refusal only when not even one
+// row fits.
+TEST_F(VulkanLayer, LargeImagesRunInBandsOfRows) {
+  const std::uint64_t budget = device().caps.pass_sample_bytes;
+  const auto small = vk::pass_layout(device(), 512, 512, 1, 16);
+  ASSERT_TRUE(small.ok());
+  EXPECT_EQ(small->band_rows, 512u);
+  EXPECT_EQ(small->reps, std::min<std::uint64_t>(16, budget / vk::sample_buffer_bytes(512, 512, 1)));
+  const auto large = vk::pass_layout(device(), 3840, 2160, 2, 16);  // 4K UHD at L = 2: 253 MiB per repetition
+  ASSERT_TRUE(large.ok()) << large.status().message;
+  EXPECT_EQ(large->reps, 1u);
+  EXPECT_LE(vk::sample_buffer_bytes(3840, large->band_rows, 2), budget);
+  EXPECT_GT(vk::sample_buffer_bytes(3840, large->band_rows + 1, 2), budget);
+  const std::uint32_t too_wide = static_cast<std::uint32_t>(budget / (8 * 64)) + 1;  // one row at L = 8 exceeds the budget
+  const auto refused = vk::pass_layout(device(), too_wide, 4, 8, 1);
   ASSERT_FALSE(refused.ok());
-  const std::string& message = refused.status().message;
-  EXPECT_NE(message.find("one repetition of 2048x1024 at subpixel level 4 needs 256 MiB"), std::string::npos) << message;
-  const auto at = message.find("an image of at most ");
-  ASSERT_NE(at, std::string::npos) << message;
-  unsigned w = 0, h = 0;
-  ASSERT_EQ(std::sscanf(message.c_str() + at, "an image of at most %ux%u fits", &w, &h), 2) << message;
-  EXPECT_TRUE(vk::reps_per_pass(device(), w, h, 4, 16).ok()) << w << "x" << h;
-  EXPECT_FALSE(vk::reps_per_pass(device(), w + 1, h + 1, 4, 16).ok()) << w << "x" << h;
-  EXPECT_NEAR(static_cast<double>(w) / h, 2.0, 0.01) << message;
-  EXPECT_NE(message.find("or this size at subpixel level 1"), std::string::npos) << message;
-  EXPECT_TRUE(vk::reps_per_pass(device(), 2048, 1024, 1, 16).ok());
+  EXPECT_NE(refused.status().message.find(core::cat("one row of ", too_wide, " pixels at subpixel level 8")), std::string::npos)
+      << refused.status().message;
+  EXPECT_NE(refused.status().message.find("lower --size or --subpixel"), std::string::npos);
 }
 
 // largePoints is switched on exactly where the device offers it.

@@ -202,6 +202,35 @@ TEST_F(NodeRenderer, SplitArraysRenderTheSameImage) {
   EXPECT_EQ(whole.depth, split.depth);
 }
 
+// An image rendered in bands of rows (as one whose repetition exceeds the per-pass budget is)
+// equals the image of whole passes of one repetition each (the order of the sums is then the
+// same), bit for bit, and so do the counters: a budget of 3 rows of 64 pixels at L = 2 gives 22
+// bands, the last one shorter.
+TEST_F(NodeRenderer, BandsOfRowsRenderTheSameImage) {
+  const Scene s(8, 64);
+  auto r = renderer(s);
+  vk::RenderOptions o = options(s, 6);
+  o.subpixel_level = 2;
+  vk::RenderStats whole_stats, band_stats;
+  const auto render = [&](std::uint32_t rows, vk::RenderStats& stats) {
+    const test::LoweredPassBudget lowered(device(), vk::sample_buffer_bytes(64, rows, 2));
+    auto img = r->render(s.camera, o, &stats);
+    EXPECT_TRUE(img.ok()) << img.status().message;
+    return img.ok() ? *img : core::Image{};
+  };
+  const core::Image whole = render(64, whole_stats), banded = render(3, band_stats);
+  EXPECT_EQ(whole_stats.bands, 1);
+  EXPECT_EQ(whole_stats.reps_per_pass, 1);
+  EXPECT_EQ(band_stats.bands, 22);
+  EXPECT_EQ(band_stats.reps_per_pass, 1);
+  EXPECT_EQ(whole.rgba, banded.rgba);
+  EXPECT_EQ(whole.depth, banded.depth);
+  EXPECT_EQ(whole_stats.drawn, band_stats.drawn);
+  EXPECT_EQ(whole_stats.culled, band_stats.culled);
+  EXPECT_EQ(whole_stats.skipped_alpha, band_stats.skipped_alpha);
+  EXPECT_GT(whole_stats.drawn, 0u);
+}
+
 // A new time step on the same mesh (the in-situ path): new scalars through set_node_scalars and
 // update_nodes give the image a fresh setup with those scalars gives.
 TEST_F(NodeRenderer, FieldsOnlyStepMatchesAFreshSetup) {

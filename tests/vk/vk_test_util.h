@@ -41,4 +41,20 @@ class LoweredSegments {
   std::uint32_t saved_;
 };
 
+// Lowers the device's per-pass budget of samples while it lives, so that small images render in
+// bands of rows as large ones do (vk::pass_layout).
+class LoweredPassBudget {
+ public:
+  LoweredPassBudget(vk::Device& device, std::uint64_t bytes) : device_(device), saved_(device.caps.pass_sample_bytes) {
+    device.caps.pass_sample_bytes = bytes;
+  }
+  ~LoweredPassBudget() { device_.caps.pass_sample_bytes = saved_; }
+  LoweredPassBudget(const LoweredPassBudget&) = delete;
+  LoweredPassBudget& operator=(const LoweredPassBudget&) = delete;
+
+ private:
+  vk::Device& device_;
+  std::uint64_t saved_;
+};
+
 }  // namespace pbvr::test

@@ -6,6 +6,8 @@
 #include <cmath>
 #include <map>
 
+#include <glm/geometric.hpp>
+
 #include "core/geometry/geometry.h"
 #include "core/io/readers.h"
 #include "core/mesh/merge.h"
@@ -67,6 +69,56 @@ TEST(Merge, ToleranceDecides) {
   EXPECT_EQ(merge_coincident_nodes(m.view(), 0.0)->merged_nodes, 0);
   EXPECT_FALSE(merge_coincident_nodes(m.view(), -1.0).ok());
   EXPECT_FALSE(merge_coincident_nodes(m.view(), NAN).ok());
+}
+
+// The map equals that of a brute-force greedy merge (each node in order joins the first earlier
+// representative within tolerance, else becomes one) on points made to test the grid: pairs just
+// inside and just outside the tolerance, along every axis and diagonally, chains of nodes each
+// within tolerance of the next (so which one represents matters), and exact copies, scattered
+// over cells of the grid and their borders. Both the grid that fits 21 bits per axis (the default
+// tolerance) and one that does not (a tolerance of 1e-9 of the box) are checked.
+TEST(Merge, MatchesABruteForceGreedyMerge) {
+  for (const double relative : {1e-6, 1e-9}) {
+    std::vector<double> xyz;
+    std::uint64_t state = 12345;
+    const auto uniform = [&] {
+      state = state * 6364136223846793005ull + 1442695040888963407ull;
+      return static_cast<double>(state >> 11) / 9007199254740992.0;
+    };
+    const double tol = relative * std::sqrt(3.0);  // the box is [0, 1]^3: the diagonal is sqrt 3
+    for (int c = 0; c < 400; ++c) {
+      const glm::dvec3 p(uniform(), uniform(), uniform());
+      xyz.insert(xyz.end(), {p.x, p.y, p.z});
+      const glm::dvec3 dir = glm::normalize(glm::dvec3(uniform() - 0.5, uniform() - 0.5, uniform() - 0.5));
+      const double step = (c % 4 == 0 ? 1.1 : c % 4 == 1 ? 0.9 : c % 4 == 2 ? 0.0 : 0.6) * tol;
+      for (int k = 1; k <= (c % 5) + 1; ++k) {  // a chain (or copies) from p
+        const glm::dvec3 q = p + dir * (step * k);
+        xyz.insert(xyz.end(), {q.x, q.y, q.z});
+      }
+    }
+    xyz.insert(xyz.end(), {0, 0, 0, 1, 1, 1});  // the box's corners
+    Mesh m;
+    m.points = DataArray::from(xyz, 3);
+    const MeshView v = m.view();
+    const NodeMap map = find_coincident_nodes(v, tol);
+    std::vector<std::int64_t> expected(v.node_count);
+    std::vector<std::int64_t> reps;  // node index of each representative
+    for (std::int64_t i = 0; i < v.node_count; ++i) {
+      std::int64_t found = -1;
+      for (std::size_t r = 0; r < reps.size() && found < 0; ++r) {
+        if (glm::length(v.point(reps[r]) - v.point(i)) <= tol) found = static_cast<std::int64_t>(r);
+      }
+      if (found < 0) {
+        found = static_cast<std::int64_t>(reps.size());
+        reps.push_back(i);
+      }
+      expected[i] = found;
+    }
+    EXPECT_EQ(map.new_id, expected) << "tolerance " << relative << " of the diagonal";
+    EXPECT_EQ(map.unique_count, static_cast<std::int64_t>(reps.size()));
+    EXPECT_LT(map.unique_count, v.node_count);  // some merged
+    EXPECT_GT(map.unique_count, 400);           // not all
+  }
 }
 
 // merge_if_coincident: nothing when no node coincides; else what merge_coincident_nodes gives,

@@ -207,6 +207,7 @@ bool CellConverter::add_native(Mesh& mesh, const ArrayView& types, const ArrayVi
   connectivity.visit([&](auto ids) {
     using T = std::remove_cv_t<decltype(ids[0])>;
     std::int64_t* out = mesh.connectivity.data();
+    if (ids.count == 0) return;
     if (ids.stride == sizeof(T) && std::is_same_v<T, std::int64_t>) {
       std::memcpy(out, ids.data, static_cast<std::size_t>(ids.count) * sizeof(T));
     } else {

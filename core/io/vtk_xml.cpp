@@ -230,7 +230,7 @@ struct XmlFile {
     std::vector<std::size_t> starts(layout.blocks.size() + 1, 0);
     for (std::size_t b = 0; b < layout.blocks.size(); ++b) starts[b + 1] = starts[b] + layout.blocks[b];
     std::vector<std::byte> compressed(starts.back());
-    in.read(compressed.data(), compressed.size(), what);
+    if (!compressed.empty()) in.read(compressed.data(), compressed.size(), what);
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, layout.blocks.size(), 1), [&](const auto& range) {
       for (std::size_t b = range.begin(); b != range.end(); ++b) {
         inflate_exact(compressed.data() + starts[b], layout.blocks[b], out + b * layout.block_size, raw_block_size(layout, b),

@@ -163,7 +163,7 @@ TEST_F(CellRenderer, SplitArraysRenderTheSameImage) {
     const core::Image whole = image(sampler);
     core::Image split;
     {
-      const test::LoweredSegments lowered(device(), 8);
+      const test::Lowered lowered(device().caps.segment_log2, 8u);
       split = image(sampler);
     }
     EXPECT_EQ(whole.rgba, split.rgba) << "sampler " << static_cast<int>(sampler);
@@ -181,7 +181,7 @@ TEST_F(CellRenderer, BandsOfRowsRenderTheSameImage) {
     const core::Image whole = *r->render(s.camera, options(s.dt, 3), cells(sampler), &whole_stats);
     core::Image banded;
     {
-      const test::LoweredPassBudget lowered(device(), vk::sample_buffer_bytes(48, 5, 1));
+      const test::Lowered lowered(device().caps.pass_sample_bytes, vk::sample_buffer_bytes(48, 5, 1));
       auto img = r->render(s.camera, options(s.dt, 3), cells(sampler), &band_stats);
       ASSERT_TRUE(img.ok()) << img.status().message;
       banded = *img;

@@ -108,7 +108,7 @@ TEST_F(VulkanLayer, ArraysPassTheBindingLimitAndSplitIntoSegments) {
   EXPECT_EQ(vk::segment_shift(31, 4), 29u);
   EXPECT_EQ(vk::segment_shift(31, 12), 27u);  // a 12-byte record at a 16-byte pitch
   EXPECT_EQ(vk::segment_shift(31, 32), 26u);
-  const test::LoweredSegments lowered(device(), 8);
+  const test::Lowered lowered(device().caps.segment_log2, 8u);
   std::vector<gpu::CornerRecord> data(1000);
   for (std::size_t i = 0; i < data.size(); ++i) data[i] = {static_cast<std::uint32_t>(i), 0.5f, static_cast<std::uint32_t>(3 * i)};
   auto split = vk::device_array(device(), "corners", std::span<const gpu::CornerRecord>(data));

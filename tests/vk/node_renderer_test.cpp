@@ -192,7 +192,7 @@ TEST_F(NodeRenderer, SplitArraysRenderTheSameImage) {
   const core::Image whole = image();
   core::Image split;
   {
-    const test::LoweredSegments lowered(device(), 8);
+    const test::Lowered lowered(device().caps.segment_log2, 8u);
     split = image();
   }
   int covered = 0;
@@ -213,7 +213,7 @@ TEST_F(NodeRenderer, BandsOfRowsRenderTheSameImage) {
   o.subpixel_level = 2;
   vk::RenderStats whole_stats, band_stats;
   const auto render = [&](std::uint32_t rows, vk::RenderStats& stats) {
-    const test::LoweredPassBudget lowered(device(), vk::sample_buffer_bytes(64, rows, 2));
+    const test::Lowered lowered(device().caps.pass_sample_bytes, vk::sample_buffer_bytes(64, rows, 2));
     auto img = r->render(s.camera, o, &stats);
     EXPECT_TRUE(img.ok()) << img.status().message;
     return img.ok() ? *img : core::Image{};

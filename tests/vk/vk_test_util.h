@@ -25,36 +25,20 @@ class VulkanTest : public ::testing::Test {
   int messages_before_ = 0;
 };
 
-// Lowers the device's segment size (vk/array.h) while it lives, so that small test arrays are
-// split as a mesh beyond one allocation would be.
-class LoweredSegments {
+// Sets a device limit to `lowered` while it lives (restoring it after), so that small test data
+// take the paths large data take: DeviceCaps::segment_log2 (arrays split into segments, vk/array.h)
+// or DeviceCaps::pass_sample_bytes (images in bands of rows, vk::pass_layout).
+template <class T>
+class Lowered {
  public:
-  LoweredSegments(vk::Device& device, std::uint32_t segment_log2) : device_(device), saved_(device.caps.segment_log2) {
-    device.caps.segment_log2 = segment_log2;
-  }
-  ~LoweredSegments() { device_.caps.segment_log2 = saved_; }
-  LoweredSegments(const LoweredSegments&) = delete;
-  LoweredSegments& operator=(const LoweredSegments&) = delete;
+  Lowered(T& limit, T lowered) : limit_(limit), saved_(limit) { limit = lowered; }
+  ~Lowered() { limit_ = saved_; }
+  Lowered(const Lowered&) = delete;
+  Lowered& operator=(const Lowered&) = delete;
 
  private:
-  vk::Device& device_;
-  std::uint32_t saved_;
-};
-
-// Lowers the device's per-pass budget of samples while it lives, so that small images render in
-// bands of rows as large ones do (vk::pass_layout).
-class LoweredPassBudget {
- public:
-  LoweredPassBudget(vk::Device& device, std::uint64_t bytes) : device_(device), saved_(device.caps.pass_sample_bytes) {
-    device.caps.pass_sample_bytes = bytes;
-  }
-  ~LoweredPassBudget() { device_.caps.pass_sample_bytes = saved_; }
-  LoweredPassBudget(const LoweredPassBudget&) = delete;
-  LoweredPassBudget& operator=(const LoweredPassBudget&) = delete;
-
- private:
-  vk::Device& device_;
-  std::uint64_t saved_;
+  T& limit_;
+  T saved_;
 };
 
 }  // namespace pbvr::test

@@ -32,6 +32,11 @@ include(CheckLanguage)
 check_language(Fortran)
 if(CMAKE_Fortran_COMPILER)
   enable_language(Fortran)
+  # MPI's Fortran 2008 bindings (mpi_f08) for insitu/pbvr_mpi.f90 and the Fortran MPI example,
+  # when the library has MPI (C, cmake/pbvr_dependencies.cmake).
+  if(MPI_C_FOUND)
+    find_package(MPI COMPONENTS Fortran)
+  endif()
 endif()
 add_subdirectory(insitu)
 add_subdirectory(examples)

@@ -43,14 +43,26 @@ if(CMAKE_Fortran_COMPILER)
   target_sources(pbvr_fortran INTERFACE "${CMAKE_CURRENT_SOURCE_DIR}/pbvr.f90")
   target_link_libraries(pbvr_fortran INTERFACE pbvr_shared)
   add_library(pbvr::fortran ALIAS pbvr_fortran)
+  # pbvr::fortran_mpi adds the pbvr_mpi module (pbvr_use_communicator for mpi_f08's MPI_Comm) and
+  # MPI's Fortran bindings, when the library has MPI and MPI has mpi_f08.
+  if(MPI_C_FOUND AND MPI_Fortran_FOUND AND MPI_Fortran_HAVE_F08_MODULE)
+    add_library(pbvr_fortran_mpi INTERFACE)
+    target_sources(pbvr_fortran_mpi INTERFACE "${CMAKE_CURRENT_SOURCE_DIR}/pbvr_mpi.f90")
+    target_link_libraries(pbvr_fortran_mpi INTERFACE pbvr_fortran MPI::MPI_Fortran)
+    add_library(pbvr::fortran_mpi ALIAS pbvr_fortran_mpi)
+  endif()
 endif()
 
 # cmake --install: headers, libpbvr, the CMake package (find_package(pbvr) -> pbvr::pbvr, and
-# pbvr::fortran in projects with Fortran enabled) and pkg-config's pbvr.pc.
+# pbvr::fortran in projects with Fortran enabled, pbvr::fortran_mpi with MPI too) and pkg-config's
+# pbvr.pc. pbvr_mpi.f90 only when the library has MPI.
 include(CMakePackageConfigHelpers)
 set(PBVR_CMAKE_DIR "${CMAKE_INSTALL_LIBDIR}/cmake/pbvr")
 install(TARGETS pbvr_shared EXPORT pbvrTargets LIBRARY DESTINATION "${CMAKE_INSTALL_LIBDIR}")
 install(FILES pbvr.h pbvr.hpp pbvr.f90 DESTINATION "${CMAKE_INSTALL_INCLUDEDIR}/pbvr")
+if(MPI_C_FOUND)
+  install(FILES pbvr_mpi.f90 DESTINATION "${CMAKE_INSTALL_INCLUDEDIR}/pbvr")
+endif()
 install(EXPORT pbvrTargets NAMESPACE pbvr:: DESTINATION "${PBVR_CMAKE_DIR}")
 configure_package_config_file(pbvrConfig.cmake.in "${CMAKE_CURRENT_BINARY_DIR}/pbvrConfig.cmake" INSTALL_DESTINATION "${PBVR_CMAKE_DIR}")
 write_basic_package_version_file("${CMAKE_CURRENT_BINARY_DIR}/pbvrConfigVersion.cmake" COMPATIBILITY SameMajorVersion)

@@ -7,6 +7,12 @@
 // kept as the steering preview. Per step with the same version: the scalar only (O(nodes), no
 // pass over the cells), then render, write, index and log. The first successful step fixes the camera, dt and
 // the TF's range, so images of a run can be compared.
+//
+// Over ranks (a communicator, insitu/distributed.h) every step is collective: each rank sets up
+// and projects its own piece, keeping its ghost cells for the node volumes; the ranks agree on
+// every failure, reduce the first step's bounds, range and dt over all pieces, composite each
+// pass, and rank 0 alone writes the images, the index and the log (with per-phase times as max
+// and mean over the ranks). The TF file is read by rank 0 only and broadcast.
 #pragma once
 
 #include <chrono>
@@ -17,6 +23,8 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "core/color/transfer_function.h"
 #include "core/image/camera.h"
 #include "core/image/image.h"
@@ -24,6 +32,7 @@
 #include "core/mesh/mesh.h"
 #include "core/particles/node_particles.h"
 #include "core/status.h"
+#include "insitu/distributed.h"
 #include "insitu/options.h"
 #include "insitu/outputs.h"
 #include "insitu/steering.h"
@@ -37,10 +46,11 @@ namespace pbvr::insitu {
 struct StepInput {
   core::MeshView mesh;
   std::int64_t topology_version = 0;
-  core::ArrayView node_owner;  // optional owning rank per node (kept for partitioned compositing)
+  core::ArrayView node_owner;  // optional, over ranks: the rank that draws each node
   std::int64_t cycle = 0;
   double time = 0.0;
   double solver_step_s = 0.0;  // 0: unknown
+  core::ArrayView global_node_ids, global_cell_ids;  // optional, over ranks: the particles' random keys
 };
 
 struct Stats {
@@ -58,7 +68,9 @@ struct Stats {
 class Adaptor {
  public:
   // Checks the options, opens the outputs, creates the device, loads the TF, starts the watcher.
-  static core::Result<std::unique_ptr<Adaptor>> create(Options options);
+  // With `ranks` (borrowed; it outlives the adaptor) every call is collective over them, even on
+  // one rank: rank 0 opens the outputs and the TF file, and there is no watcher thread.
+  static core::Result<std::unique_ptr<Adaptor>> create(Options options, Ranks* ranks = nullptr);
   ~Adaptor();
   Adaptor(const Adaptor&) = delete;
   Adaptor& operator=(const Adaptor&) = delete;
@@ -90,12 +102,20 @@ class Adaptor {
   static StepRender step_renderer(Mode mode);
 
   explicit Adaptor(Options options) : options_(std::move(options)) {}
+  core::Status open();
+  core::Status share_tf_source(const core::Status& local);
+  bool partitioned() const { return own_ranks_ == nullptr; }
   core::Status run_step(const StepInput& step, StepReport& report);
+  core::Status prepare_step(const StepInput& step, StepReport& report, core::ScalarField& scalar);
+  core::Status fix_run_settings(const core::MeshView& mesh, const core::ScalarField& scalar);
+  core::Status log_step(const StepInput& step, const StepReport& report, double total_s);
   core::Status setup_topology(const StepInput& step, const core::ScalarField& scalar);
   core::Result<core::ScalarField> step_scalar(const core::MeshView& mesh) const;
-  core::Status setup_node_particles(core::MeshView geometry, const core::ScalarField& scalar);
+  core::Result<std::vector<std::uint8_t>> owned_nodes(const StepInput& step) const;
+  core::Status setup_node_particles(core::MeshView geometry, const core::ScalarField& scalar, const StepInput& step);
   core::Status apply_tf(const core::TransferFunction& tf);
-  core::Status poll_tf(bool& changed);
+  core::Status sync_tf(bool& changed, core::Status& rejected);
+  core::Status log(const nlohmann::json& line);
   vk::RenderOptions render_options() const;
   core::Result<core::Image> render_nodes(vk::RenderStats& stats);
   core::Result<core::Image> render_cells(vk::RenderStats& stats);
@@ -107,6 +127,8 @@ class Adaptor {
   void forget_device_state(const core::Status& status);
 
   Options options_;
+  std::unique_ptr<Ranks> own_ranks_;  // the serial rank, without a communicator
+  Ranks* ranks_ = nullptr;
   std::optional<FileTemplate> template_;
   std::optional<RunOutputs> outputs_;
   std::optional<TfSource> tf_source_;

@@ -3,6 +3,7 @@
 // catches all exceptions: nothing crosses into the solver.
 #include "insitu/pbvr.h"
 
+#include <algorithm>
 #include <cstddef>
 #include <cstring>
 #include <memory>
@@ -19,6 +20,7 @@
 #include "insitu/distributed.h"
 
 struct pbvr_handle {
+  std::unique_ptr<pbvr::insitu::Ranks> ranks;  // with options.use_communicator; outlives the adaptor
   std::unique_ptr<pbvr::insitu::Adaptor> adaptor;
   pbvr_status init_status = PBVR_OK;  // of pbvr_initialize; a failed handle answers with it
   std::string init_error;
@@ -74,20 +76,29 @@ constexpr const char* kNotAHandle = "pbvr: not a live handle (already given to p
 // The struct as this library knows it: the caller's first struct_size bytes over zeros. Sizes
 // below ABI version 1's are refused; bytes past what this library knows must be zero (a newer
 // header's fields that this library would otherwise ignore silently).
+// The size of each struct in ABI version 1, the smallest accepted: later fields read as 0.
+template <class T>
+constexpr std::size_t kVersion1Size = sizeof(T);
+template <>
+constexpr std::size_t kVersion1Size<pbvr_options> = offsetof(pbvr_options, use_communicator);
+template <>
+constexpr std::size_t kVersion1Size<pbvr_mesh> = offsetof(pbvr_mesh, global_node_ids);
+
 template <class T>
 core::Result<T> read_struct(const T* in, const char* name) {
   if (in == nullptr) return error(Code::invalid_argument, cat(name, " is NULL"));
   std::uint32_t size = 0;
   std::memcpy(&size, in, sizeof size);
-  if (size < sizeof(T)) {
-    return error(Code::invalid_argument, cat(name, ".struct_size is ", size, ", below ", sizeof(T), ": initialize it with its PBVR_*_INIT macro"));
+  if (size < kVersion1Size<T> || (size > kVersion1Size<T> && size < sizeof(T))) {
+    return error(Code::invalid_argument, cat(name, ".struct_size is ", size, ", neither ", kVersion1Size<T>, " (ABI version 1) nor at least ", sizeof(T),
+                                             ": initialize it with its PBVR_*_INIT macro"));
   }
   const auto* bytes = reinterpret_cast<const unsigned char*>(in);
   for (std::size_t i = sizeof(T); i < size; ++i) {
     if (bytes[i] != 0) return error(Code::unsupported, cat(name, " sets fields (byte ", i, ") this pbvr library does not know; it is older than the header"));
   }
   T out{};
-  std::memcpy(&out, in, sizeof(T));
+  std::memcpy(&out, in, std::min<std::size_t>(size, sizeof(T)));
   return out;
 }
 
@@ -151,6 +162,8 @@ core::Result<insitu::StepInput> step_input(const pbvr_mesh* mesh_in, const pbvr_
   PBVR_ASSIGN_OR_RETURN(v.connectivity, array_view(m.connectivity, "mesh.connectivity", Kind::index));
   PBVR_ASSIGN_OR_RETURN(v.ghost_cells, array_view(m.ghost_cells, "mesh.ghost_cells", Kind::ghost));
   PBVR_ASSIGN_OR_RETURN(step.node_owner, array_view(m.node_owner, "mesh.node_owner", Kind::owner));
+  PBVR_ASSIGN_OR_RETURN(step.global_node_ids, array_view(m.global_node_ids, "mesh.global_node_ids", Kind::index));
+  PBVR_ASSIGN_OR_RETURN(step.global_cell_ids, array_view(m.global_cell_ids, "mesh.global_cell_ids", Kind::index));
   if (m.field_count < 0 || (m.field_count > 0 && m.fields == nullptr)) {
     return error(Code::invalid_argument, cat("mesh.fields: ", m.field_count, " fields at ", m.fields == nullptr ? "NULL" : "a pointer"));
   }
@@ -245,6 +258,15 @@ core::Result<insitu::Options> adaptor_options(const pbvr_options* in) {
   return o;
 }
 
+// The ranks of options.communicator when use_communicator is 1 (MPI_Comm_dup: collective).
+core::Status communicator(const pbvr_options* in, std::unique_ptr<insitu::Ranks>& out) {
+  PBVR_ASSIGN_OR_RETURN(const pbvr_options c, read_struct(in, "options"));
+  if (c.use_communicator == 0) return core::Status::success();
+  if (c.use_communicator != 1) return error(Code::invalid_argument, cat("options.use_communicator ", c.use_communicator, " is neither 0 nor 1"));
+  PBVR_ASSIGN_OR_RETURN(out, insitu::Ranks::from_communicator(c.communicator));
+  return core::Status::success();
+}
+
 std::string about_json(const pbvr_handle* handle) {
   nlohmann::json about = {{"version", insitu::version()},
                           {"abi_version", PBVR_ABI_VERSION},
@@ -253,6 +275,7 @@ std::string about_json(const pbvr_handle* handle) {
   if (handle != nullptr && handle->adaptor) {
     const insitu::Stats s = handle->adaptor->stats();
     about["device"] = handle->adaptor->device_name();
+    about["ranks"] = handle->ranks ? handle->ranks->size() : 1;
     about["stats"] = {{"steps", s.steps},
                       {"failures", s.failures},
                       {"mesh_setups", s.mesh_setups},
@@ -297,10 +320,13 @@ pbvr_status pbvr_initialize(const pbvr_options* options, pbvr_handle** out) {
     live_handles().add(owned.get());
     auto* handle = owned.release();
     *out = handle;
-    auto created = adaptor_options(options);
-    core::Status status = created.status();
-    if (created.ok()) {
-      auto adaptor = insitu::Adaptor::create(std::move(created).value());
+    core::Status status = communicator(options, handle->ranks);
+    auto created = status.ok() ? adaptor_options(options) : core::Result<insitu::Options>(status);
+    status = created.status();
+    // Over a communicator, from here on collective: bad options on one rank fail every rank.
+    if (handle->ranks) status = handle->ranks->agree(status);
+    if (status.ok()) {
+      auto adaptor = insitu::Adaptor::create(std::move(created).value(), handle->ranks.get());
       if (adaptor.ok()) handle->adaptor = std::move(adaptor).value();
       status = adaptor.status();
     }

@@ -2,14 +2,16 @@
 ! values, the same struct layouts (bind(c) types whose struct_size is preset, so a declared
 ! variable is ready to fill), the same functions, and helpers for arrays and strings. The rules of
 ! pbvr.h hold: every array and string is borrowed for the duration of a call (pass contiguous
-! arrays with the TARGET attribute), no call is collective, a failed call returns its status and
-! pbvr_last_error(handle) says why. tests/insitu/abi_test.cpp checks the values against the C
-! header.
+! arrays with the TARGET attribute), a failed call returns its status and pbvr_last_error(handle)
+! says why, and the calls are collective only with options%use_communicator = 1 (pbvr.h, MPI).
+! The module needs no MPI: pbvr_use_communicator_handle takes the communicator's integer handle,
+! and the pbvr_mpi module (pbvr_mpi.f90) adds pbvr_use_communicator for mpi_f08's
+! type(MPI_Comm). tests/insitu/abi_test.cpp checks the values against the C header.
 module pbvr
   use, intrinsic :: iso_c_binding
   implicit none
 
-  integer(c_int), parameter :: PBVR_ABI_VERSION = 1
+  integer(c_int), parameter :: PBVR_ABI_VERSION = 2
   integer(c_int), parameter :: PBVR_MAX_COMPONENTS = 9
 
   enum, bind(c)
@@ -41,9 +43,9 @@ module pbvr
                   PBVR_CAMERA_ORTHO = 16
   end enum
 
-  ! sizeof() of the C structs (ABI version 1); the abi test compares them with C and c_sizeof.
-  integer(c_int32_t), parameter :: PBVR_ARRAY_SIZE = 40, PBVR_FIELD_SIZE = 384, PBVR_MESH_SIZE = 368, &
-                                   PBVR_STATE_SIZE = 32, PBVR_OPTIONS_SIZE = 280
+  ! sizeof() of the C structs (ABI version 2); the abi test compares them with C and c_sizeof.
+  integer(c_int32_t), parameter :: PBVR_ARRAY_SIZE = 40, PBVR_FIELD_SIZE = 384, PBVR_MESH_SIZE = 448, &
+                                   PBVR_STATE_SIZE = 32, PBVR_OPTIONS_SIZE = 288
 
   type, bind(c) :: pbvr_array
     type(c_ptr) :: data = c_null_ptr
@@ -78,6 +80,9 @@ module pbvr
     type(c_ptr) :: fields = c_null_ptr
     integer(c_int32_t) :: field_count = 0
     integer(c_int32_t) :: reserved = 0
+    ! ABI version 2: optional global ids (int32 or int64), the keys of the particles' random streams
+    type(pbvr_array) :: global_node_ids
+    type(pbvr_array) :: global_cell_ids
   end type pbvr_mesh
 
   type, bind(c) :: pbvr_state
@@ -120,6 +125,9 @@ module pbvr
     real(c_double) :: cell_radius = 0
     real(c_double) :: cell_radius_pixels = 0
     integer(c_int64_t) :: max_particles = 0
+    ! ABI version 2: set both with pbvr_use_communicator_handle (or pbvr_mpi's pbvr_use_communicator)
+    integer(c_int32_t) :: use_communicator = 0
+    integer(c_int32_t) :: communicator = 0
   end type pbvr_options
 
   interface
@@ -164,6 +172,16 @@ module pbvr
   end interface pbvr_array_of
 
 contains
+
+  ! Makes pbvr_initialize and the calls on its handle collective over the communicator whose
+  ! Fortran handle (MPI_Fint) is `handle`: an integer communicator of `use mpi` or mpif.h, or
+  ! comm%MPI_VAL of mpi_f08.
+  subroutine pbvr_use_communicator_handle(options, handle)
+    type(pbvr_options), intent(inout) :: options
+    integer, intent(in) :: handle
+    options%use_communicator = 1
+    options%communicator = int(handle, c_int32_t)
+  end subroutine pbvr_use_communicator_handle
 
   ! The text of a C string (what pbvr_last_error and pbvr_about return).
   function pbvr_text(c_text) result(text)

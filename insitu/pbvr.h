@@ -19,6 +19,9 @@
  * than this library knows is accepted when the unknown bytes are zero (PBVR_UNSUPPORTED
  * otherwise). In every struct, 0 (or NULL) selects the documented default.
  *
+ * Version 2 appended pbvr_options.use_communicator and .communicator and pbvr_mesh.global_node_ids
+ * and .global_cell_ids; a version-1 struct_size is accepted (those fields are then 0).
+ *
  * Ownership: every pointer passed in (arrays, strings, structs) is borrowed and read only during
  * the call; nothing is kept after it returns. Strings returned stay valid until the next call on
  * the same handle.
@@ -28,8 +31,18 @@
  * (see pbvr_options.steering_interval_s), which it starts in pbvr_initialize and joins in
  * pbvr_finalize, and which takes the handle's lock, so it never runs during another call.
  *
- * MPI: no call is collective yet (the communicator field is reserved for the parallel
- * compositing of a later version); each rank renders its own piece.
+ * MPI: with pbvr_options.use_communicator set, the handle renders collectively over the solver's
+ * communicator (pbvr duplicates it, so its messages never meet the solver's): each rank passes its
+ * own piece of the mesh, the ranks composite each repetition by depth, and rank 0 alone writes the
+ * images, the Cinema index and the log. pbvr_initialize, pbvr_execute, pbvr_steer and
+ * pbvr_finalize are then collective: every rank of the communicator calls each of them, in the
+ * same order (a rank with nothing to draw passes an empty mesh). A failure on one rank is agreed
+ * on: every rank returns the same status, with "rank R: " and that rank's message, and the
+ * failure count, max_failures and disabling stay the same on every rank. pbvr calls MPI only from
+ * the thread that calls it (MPI_THREAD_FUNNELED or more is not needed beyond what the solver
+ * uses); under a communicator there is no watcher thread: rank 0 alone checks the TF file, at
+ * each pbvr_execute and pbvr_steer, and broadcasts a change. Without use_communicator nothing is
+ * collective and each rank renders its own piece alone (give each its own output_dir).
  *
  * Failures: no call exits, aborts, throws or calls MPI_Abort. Each returns a status; the text of
  * the last failure is pbvr_last_error(). After pbvr_options.max_failures consecutive failed steps
@@ -44,7 +57,7 @@
 extern "C" {
 #endif
 
-#define PBVR_ABI_VERSION 1
+#define PBVR_ABI_VERSION 2
 
 /* Every call's result. */
 typedef enum pbvr_status {
@@ -158,17 +171,30 @@ typedef struct pbvr_mesh {
   /* mixed: where each cell starts in connectivity, cell_count (sizes from the shapes) or
    * cell_count + 1 entries (int32 or int64); optional for one shape */
   pbvr_array offsets;
-  pbvr_array ghost_cells;   /* optional, vtkGhostType per cell (uint8): bit 0 = duplicate, not drawn */
-  pbvr_array node_owner;    /* optional, owning rank per node (int32); its length is checked, the values are not used yet */
+  /* optional, vtkGhostType per cell (uint8): bit 0 = DUPLICATECELL, another rank's cell. Without
+   * a communicator ghost cells are dropped; with one they complete the node volumes of this
+   * rank's nodes and carry no cell particles. */
+  pbvr_array ghost_cells;
+  /* optional, with a communicator: the rank (in it) that draws each node's particle (int32).
+   * Without it a node is drawn by the rank that has its lowest-global-id cell as its own (needs
+   * global_cell_ids with ghost cells), or, with no ghost cells, by every rank that has it. */
+  pbvr_array node_owner;
   const pbvr_field* fields; /* field_count fields */
   int32_t field_count;
   int32_t reserved;
+  /* ABI version 2. Optional global ids (int32 or int64, 0 .. 2^32-1), the keys of the particles'
+   * random streams: with both, and each node's cells all on the ranks that draw it (a ghost layer),
+   * N ranks render the image one rank renders, bit for bit, when each rank's cells are in
+   * ascending global order. Without them the keys are this rank's indices: the image is then
+   * one of the same distribution, but depends on the decomposition. */
+  pbvr_array global_node_ids;
+  pbvr_array global_cell_ids;
 } pbvr_mesh;
 
 /* One step of the solver. */
 typedef struct pbvr_state {
   uint32_t struct_size; /* PBVR_STATE_INIT */
-  int32_t communicator; /* MPI_Fint of the solver's communicator; reserved, not read yet */
+  int32_t communicator; /* reserved, not read: the communicator is pbvr_options.communicator */
   int64_t cycle;        /* step number: in file names ({cycle}) and the Cinema index */
   double time;          /* simulation time */
   double solver_step_s; /* wall seconds the solver spent on this step (the log's share); 0: unknown */
@@ -220,6 +246,10 @@ typedef struct pbvr_options {
   double cell_radius_pixels; /* radius in pixels at the camera's focal distance; 0: 1 */
   int64_t max_particles;     /* per repetition: above it the radius grows to keep sigma; 0: 16 per
                                 sample of the image (more cannot show) */
+  /* ABI version 2. 1: render collectively over `communicator` (see MPI above); 0 cannot mean
+   * "no communicator" by itself, since 0 is MPI_COMM_WORLD's Fortran handle in OpenMPI. */
+  int32_t use_communicator;
+  int32_t communicator; /* MPI_Fint of the solver's communicator: MPI_Comm_c2f(comm) in C */
 } pbvr_options;
 
 /* Initializers: struct_size set, everything else 0 (the defaults), without warnings under
@@ -246,6 +276,7 @@ typedef struct pbvr_handle pbvr_handle;
  * (output_dir cannot be created, or holds an earlier run's output and overwrite is 0);
  * PBVR_UNSUPPORTED (a struct with unknown non-zero fields);
  * PBVR_DEVICE_ERROR (no usable Vulkan device); PBVR_OUT_OF_MEMORY; PBVR_INTERNAL. */
+/* Collective over options.communicator when use_communicator is 1 (it duplicates it). */
 pbvr_status pbvr_initialize(const pbvr_options* options, pbvr_handle** out);
 
 /* Renders one step: checks the mesh (a new topology_version: every cell; the same: only the
@@ -256,6 +287,7 @@ pbvr_status pbvr_initialize(const pbvr_options* options, pbvr_handle** out);
  * a topology_version kept while node_count or cell_count changed); PBVR_IO_ERROR (an output
  * file); PBVR_UNSUPPORTED; PBVR_OUT_OF_MEMORY; PBVR_DEVICE_ERROR (the device is then recreated
  * at the next step); PBVR_DISABLED; PBVR_INTERNAL. */
+/* Collective under a communicator: each rank passes its piece (an empty one included). */
 pbvr_status pbvr_execute(pbvr_handle* handle, const pbvr_mesh* mesh, const pbvr_state* state);
 
 /* Checks the TF file now (the watcher thread does the same every steering_interval_s). When it
@@ -265,6 +297,8 @@ pbvr_status pbvr_execute(pbvr_handle* handle, const pbvr_mesh* mesh, const pbvr_
  * the old TF is kept and the problem returned. No TF file (a preset) or no step yet: PBVR_OK.
  * Returns PBVR_OK; PBVR_INVALID_ARGUMENT (invalid TF file); PBVR_IO_ERROR; PBVR_OUT_OF_MEMORY;
  * PBVR_DEVICE_ERROR; PBVR_DISABLED; PBVR_INTERNAL. */
+/* Collective under a communicator: rank 0 checks the file and broadcasts a change, and all ranks
+ * re-render the latest step together. */
 pbvr_status pbvr_steer(pbvr_handle* handle);
 
 /* Stops the watcher, waits for the device, closes the log and frees the handle (NULL: nothing).
@@ -272,15 +306,17 @@ pbvr_status pbvr_steer(pbvr_handle* handle);
  * A handle given to pbvr_finalize, or not from pbvr_initialize, is refused by every call:
  * PBVR_INVALID_ARGUMENT (pbvr_finalize included), a fixed text from pbvr_last_error, the
  * library's own text from pbvr_about. It must not be finalized while another call on it runs. */
+/* Collective under a communicator (it frees the duplicate). */
 pbvr_status pbvr_finalize(pbvr_handle* handle);
 
 /* The last failure's text on this handle, from any call or the watcher (a rejected TF file);
  * "" when there was none, a fixed text for NULL. */
+/* Not collective. */
 const char* pbvr_last_error(const pbvr_handle* handle);
 
-/* One JSON object: "version", "abi_version", "mpi" (whether the library was built with MPI;
- * the adaptor still renders each rank's piece on its own), "shader_build_id" and, for a handle,
- * "device" and "stats" (steps, failures, mesh_setups, scalar_updates, renders, steering_renders,
+/* Not collective. One JSON object: "version", "abi_version", "mpi" (whether the library was built
+ * with MPI, so use_communicator works), "shader_build_id" and, for a handle, "device", "ranks"
+ * (the communicator's size; 1 without one) and "stats" (steps, failures, mesh_setups, scalar_updates, renders, steering_renders,
  * tf_changes, validation_messages, disabled). NULL handle: the library alone (a static text). */
 const char* pbvr_about(const pbvr_handle* handle);
 

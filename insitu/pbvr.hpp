@@ -1,6 +1,7 @@
 // Header-only C++ wrapper of pbvr.h: a move-only handle that finalizes itself, and a builder that
 // describes a solver's arrays (borrowed: they must stay valid until each execute returns). No
-// exceptions: calls return pbvr_status, last_error() says why.
+// exceptions: calls return pbvr_status, last_error() says why. Include mpi.h first for
+// use_communicator(options, MPI_Comm).
 //
 //   pbvr_options options = PBVR_OPTIONS_INIT;
 //   options.output_dir = "out";
@@ -111,6 +112,13 @@ class Mesh {
     mesh_.node_owner = array(ranks, mesh_.node_count);
     return *this;
   }
+  // Global ids (int32_t or int64_t) per node and per cell: the particles' random keys.
+  template <class I>
+  Mesh& global_ids(const I* node_ids, const I* cell_ids) {
+    mesh_.global_node_ids = array(node_ids, mesh_.node_count);
+    mesh_.global_cell_ids = array(cell_ids, mesh_.cell_count);
+    return *this;
+  }
   // Change it whenever coordinates or cells change (pbvr_mesh.topology_version).
   Mesh& topology_version(std::int64_t version) {
     mesh_.topology_version = version;
@@ -128,6 +136,15 @@ class Mesh {
   pbvr_mesh mesh_{};
   std::vector<pbvr_field> fields_;
 };
+
+#ifdef MPI_VERSION
+// Render collectively over `comm` (mpi.h included before this header): pbvr_options takes its
+// Fortran handle, so that pbvr.h needs no mpi.h.
+inline void use_communicator(pbvr_options& options, MPI_Comm comm) {
+  options.use_communicator = 1;
+  options.communicator = static_cast<std::int32_t>(MPI_Comm_c2f(comm));
+}
+#endif
 
 class Adaptor {
  public:

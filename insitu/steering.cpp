@@ -40,6 +40,23 @@ core::Result<TfSource> TfSource::open(const std::string& spec) {
   return source;
 }
 
+core::Result<TfSource> TfSource::replica(const std::string& spec, const std::optional<std::string>& file_text) {
+  if (!file_text) return open(spec);  // a built-in preset: no file
+  TfSource source;
+  source.path_ = spec.substr(0, spec.find('#'));
+  if (source.path_.string().size() < spec.size()) source.preset_ = spec.substr(source.path_.string().size() + 1);
+  PBVR_TRY(source.adopt(*file_text));
+  source.revision_ = 0;
+  return source;
+}
+
+core::Status TfSource::adopt(std::string text) {
+  PBVR_ASSIGN_OR_RETURN(current_, core::parse_transfer_function(text, path_.string(), preset_));
+  text_ = std::move(text);
+  ++revision_;
+  return core::Status::success();
+}
+
 core::Result<std::optional<core::TransferFunction>> TfSource::poll() {
   if (path_.empty()) return std::optional<core::TransferFunction>{};
   const std::optional<Identity> now = identity(path_);

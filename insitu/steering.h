@@ -26,7 +26,15 @@ class TfSource {
   // Loads the spec; invalid_argument naming the file and the problem when it does not parse.
   static core::Result<TfSource> open(const std::string& spec);
 
+  // Another rank's copy of rank 0's source, under a communicator: the TF rank 0 read from the
+  // spec's file (`file_text`), or the built-in preset (nothing); it never reads the file itself,
+  // and changes come from rank 0 (adopt).
+  static core::Result<TfSource> replica(const std::string& spec, const std::optional<std::string>& file_text);
+  // Rank 0's new text (it parsed there): parsed and made current, as poll would.
+  core::Status adopt(std::string text);
+
   bool is_file() const { return !path_.empty(); }
+  const std::string& text() const { return text_; }
   bool builtin() const { return path_.empty(); }
   const core::TransferFunction& current() const { return current_; }
   // 0 for the TF opened, +1 for each change applied.

@@ -125,7 +125,7 @@ core::Status Projector::prepare(const core::Camera& camera, const RenderOptions&
   if (!(options.dt > 0.0)) return error(Code::invalid_argument, cat("dt must be positive, got ", options.dt));
   if (options.repetitions < 1) return error(Code::invalid_argument, cat("repetitions must be >= 1, got ", options.repetitions));
   if (options.first_repetition < 0) return error(Code::invalid_argument, cat("first repetition must be >= 0, got ", options.first_repetition));
-  if (options.composite && options.time_budget_s > 0.0) {
+  if (options.composite && !options.agree_stop && options.time_budget_s > 0.0) {
     return error(Code::unsupported, "a time budget is not available in a distributed render (the ranks would have to agree when to stop)");
   }
   if (options.subpixel_level < 1 || options.subpixel_level > 8) {
@@ -220,7 +220,13 @@ core::Result<core::Image> Projector::run(const core::Camera& camera, const Rende
     PBVR_ASSIGN_OR_RETURN(const bool completed, run_pass(run));
     if (!completed) continue;
     if (options.progress) options.progress(run.done, options.repetitions);
-    if (options.time_budget_s > 0.0 && seconds_since(run.projection_started) > options.time_budget_s) break;
+    if (options.time_budget_s > 0.0) {
+      bool stop = seconds_since(run.projection_started) > options.time_budget_s;
+      if (options.agree_stop) {
+        PBVR_ASSIGN_OR_RETURN(stop, options.agree_stop(stop));
+      }
+      if (stop) break;
+    }
   }
   PBVR_TRY(resolve(run, p));
   run.projection_s = seconds_since(run.projection_started);

@@ -54,8 +54,11 @@ struct RenderOptions : core::ParticleSettings {
   // is then the average of the repetitions done (RenderStats::repetitions).
   double time_budget_s = 0.0;
   // Distributed rendering: set, it runs between each pass's splat and its accumulate.
-  // The time budget is refused with it (ranks would have to agree on when to stop).
   CompositeHook composite;
+  // With a composite and a time budget (collective): whether to stop after a pass, from every
+  // rank's "over budget"; true when any rank is, so all ranks stop after the same pass. Without
+  // it a composite refuses the budget.
+  std::function<core::Result<bool>(bool over_budget)> agree_stop;
   // The pixel rows [first_row, last_row) accumulated and resolved: the rows whose composite this
   // rank holds in a distributed render (the rest of the image it returns is undefined). Clamped
   // to the image.

@@ -1,5 +1,6 @@
 #include "core/geometry/geometry.h"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <limits>
@@ -222,29 +223,72 @@ std::vector<std::uint32_t> morton_order(std::int64_t count, const Bounds& box,
   return order;
 }
 
-double mean_edge_length(const MeshView& mesh) {
-  struct Sum {
-    double length = 0.0;
-    std::int64_t count = 0;
-  };
-  const Sum total = tbb::parallel_deterministic_reduce(
-      tbb::blocked_range<std::int64_t>(0, mesh.cell_count, 4096), Sum{},
-      [&](const auto& range, Sum s) {
+namespace {
+
+// Calls f(length) for every edge of every cell that is not a ghost, in parallel over the cells;
+// `reduce` combines per-range results of type T.
+template <class T, class PerEdge, class Combine>
+T over_edges(const MeshView& mesh, PerEdge per_edge, Combine combine) {
+  return tbb::parallel_reduce(
+      tbb::blocked_range<std::int64_t>(0, mesh.cell_count, 4096), T{},
+      [&](const auto& range, T acc) {
         std::array<dvec3, kMaxCellNodes> p;
         for (std::int64_t e = range.begin(); e != range.end(); ++e) {
+          if (mesh.is_ghost(e)) continue;
           const CellType type = mesh.cell_type(e);
           gather_cell_points(mesh, e, p);
-          for (const Edge& edge : cell_edges(type)) s.length += glm::length(p[edge[1]] - p[edge[0]]);
-          s.count += static_cast<std::int64_t>(cell_edges(type).size());
+          for (const Edge& edge : cell_edges(type)) per_edge(acc, glm::length(p[edge[1]] - p[edge[0]]));
         }
-        return s;
+        return acc;
       },
-      [](Sum a, const Sum& b) {
-        a.length += b.length;
-        a.count += b.count;
+      combine);
+}
+
+__extension__ typedef unsigned __int128 Units;  // a sum of < 2^40 edges of < 2^53 units each
+
+}  // namespace
+
+int longest_edge_exponent(const MeshView& mesh) {
+  const double longest = over_edges<double>(
+      mesh, [](double& m, double length) { m = std::max(m, length); }, [](double a, double b) { return std::max(a, b); });
+  if (!(longest > 0.0)) return std::numeric_limits<int>::min();
+  int exponent = 0;
+  (void)std::frexp(longest, &exponent);  // longest < 2^exponent
+  return exponent;
+}
+
+EdgeLengthSum edge_length_sum(const MeshView& mesh, int exponent) {
+  struct Partial {
+    Units units = 0;
+    std::uint64_t edges = 0;
+  };
+  const Partial total = over_edges<Partial>(
+      mesh,
+      [exponent](Partial& s, double length) {
+        s.units += static_cast<std::uint64_t>(std::llround(std::ldexp(length, 53 - exponent)));
+        ++s.edges;
+      },
+      [](Partial a, const Partial& b) {
+        a.units += b.units;
+        a.edges += b.edges;
         return a;
       });
-  return total.count == 0 ? 0.0 : total.length / static_cast<double>(total.count);
+  EdgeLengthSum out;
+  for (std::size_t k = 0; k < out.limbs.size(); ++k) out.limbs[k] = static_cast<std::uint64_t>(total.units >> (32 * k)) & 0xFFFFFFFFu;
+  out.edges = total.edges;
+  return out;
+}
+
+double mean_edge_length(const EdgeLengthSum& sum, int exponent) {
+  if (sum.edges == 0) return 0.0;
+  Units units = 0;
+  for (std::size_t k = 0; k < sum.limbs.size(); ++k) units += static_cast<Units>(sum.limbs[k]) << (32 * k);
+  return std::ldexp(static_cast<double>(units), exponent - 53) / static_cast<double>(sum.edges);
+}
+
+double mean_edge_length(const MeshView& mesh) {
+  const int exponent = longest_edge_exponent(mesh);
+  return mean_edge_length(edge_length_sum(mesh, exponent), exponent);
 }
 
 }  // namespace pbvr::core

@@ -3,6 +3,7 @@
 // Every function here expects a view that passed check_structure() (core/mesh/validate.h).
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <functional>
 #include <span>
@@ -75,8 +76,23 @@ struct Bounds {
 Bounds bounds(const MeshView& mesh);
 
 // Mean length of the cells' edges, each cell counting its own edges (an edge shared by k cells
-// counts k times, which weights it by how much volume it bounds).
+// counts k times, which weights it by how much volume it bounds); ghost cells (another rank's)
+// are left out. The sum is exact (EdgeLengthSum), so the mean does not depend on the order of the
+// cells nor on how they are split over ranks: N ranks get the dt one rank gets, bit for bit.
 double mean_edge_length(const MeshView& mesh);
+
+// The pieces of that mean, for a mesh split over ranks: the longest edge's binary exponent e
+// (every edge is shorter than 2^e; INT_MIN without edges), reduced by max over the ranks; then each edge's length in
+// units of 2^(e-53), rounded, summed exactly (integers), reduced by sum; then the mean.
+int longest_edge_exponent(const MeshView& mesh);
+struct EdgeLengthSum {
+  // The sum of the units in 32-bit limbs, least significant first, each held in 64 bits, so that
+  // the limbs of up to 2^32 parts add without overflow (an MPI sum reduces them).
+  std::array<std::uint64_t, 4> limbs{};
+  std::uint64_t edges = 0;
+};
+EdgeLengthSum edge_length_sum(const MeshView& mesh, int exponent);
+double mean_edge_length(const EdgeLengthSum& sum, int exponent);
 
 // The indices 0..count-1 sorted along a Morton (Z-order) curve of point(i), quantised to 2^10
 // cells per axis of `box`; ties keep index order. Points near each other come near each other in

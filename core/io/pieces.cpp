@@ -34,6 +34,12 @@ DataArray widened(const DataArray& a) {
 
 }  // namespace
 
+std::pair<std::size_t, std::size_t> piece_share(std::size_t pieces, int part, int parts) {
+  if (parts <= 1 || pieces < static_cast<std::size_t>(parts) || part < 0 || part >= parts) return {0, pieces};
+  const auto cut = [&](int r) { return pieces * static_cast<std::size_t>(r) / static_cast<std::size_t>(parts); };
+  return {cut(part), cut(part + 1)};
+}
+
 Mesh combine_pieces(std::vector<Mesh> pieces, const std::vector<std::string>& piece_names, bool drop_ghost_cells,
                     std::vector<std::string>& notes) {
   std::int64_t dropped = 0;

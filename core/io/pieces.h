@@ -1,7 +1,9 @@
 // Combining the pieces of a partitioned file (.pvtu pieces, .pvd parts, multi-piece .vtu).
 #pragma once
 
+#include <cstddef>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "core/mesh/mesh.h"
@@ -15,6 +17,10 @@ namespace pbvr::core::io {
 // Each piece's structure is checked before node ids are offset, so that an id beyond its own
 // piece cannot turn into a valid id of the next. Throws ParseError naming the piece on a
 // mismatch.
+// The pieces [first, last) of `pieces` that reader `part` of `parts` reads: a contiguous share
+// when there are at least `parts` pieces, else all of them.
+std::pair<std::size_t, std::size_t> piece_share(std::size_t pieces, int part, int parts);
+
 Mesh combine_pieces(std::vector<Mesh> pieces, const std::vector<std::string>& piece_names, bool drop_ghost_cells,
                     std::vector<std::string>& notes);
 

@@ -50,7 +50,7 @@ Result<LoadedMesh> read_mesh(const std::filesystem::path& path, const ReadOption
   if (!std::filesystem::exists(path, ec)) return error(Code::io_error, DataLoc{.file = path.string()}, "no such file");
   if (std::filesystem::is_directory(path, ec)) return error(Code::io_error, DataLoc{.file = path.string()}, "is a directory");
   if (ext == ".vtu" || ext == ".vts" || ext == ".vtr" || ext == ".vti") return checked(read_vtk_xml(path), path);
-  if (ext == ".pvtu") return checked(read_pvtu(path), path);
+  if (ext == ".pvtu") return checked(read_pvtu(path, options), path);
   if (ext == ".vtk") return checked(read_vtk_legacy(path), path);
   if (ext == ".pvd") {
     PBVR_ASSIGN_OR_RETURN(const Series series, read_series(path));
@@ -75,13 +75,20 @@ Result<LoadedMesh> read_series_step(const Series& series, std::size_t step, cons
   LoadedMesh out;
   std::vector<Mesh> parts;
   std::vector<std::string> names;
-  for (const auto& file : s.files) {
+  // Several parts: a share of them, each read whole; one file: a share of its pieces.
+  const auto [first, last] = piece_share(s.files.size(), options.part, options.parts);
+  ReadOptions part_options = options;
+  if (s.files.size() > 1) part_options.parts = 1;
+  out.share = last - first < s.files.size();
+  for (std::size_t k = first; k < last; ++k) {
+    const std::filesystem::path& file = s.files[k];
     if (is_series(file)) return error(Code::invalid_argument, DataLoc{.file = series.file.string()}, cat("step file ", file.string(), " is itself a series"));
-    auto read = read_mesh(file, options);
+    auto read = read_mesh(file, part_options);
     // The part's message names the part; the series and step say where it was listed.
     if (!read.ok()) return error(read.status().code, DataLoc{.file = series.file.string(), .step = static_cast<std::int64_t>(step)}, read.status().message);
     LoadedMesh part = std::move(read).value();
     out.format = part.format;
+    out.share = out.share || part.share;
     for (auto& note : part.notes) out.notes.push_back(s.files.size() > 1 ? cat(file.filename().string(), ": ", note) : note);
     parts.push_back(std::move(part.mesh));
     names.push_back(file.string());

@@ -18,10 +18,14 @@ struct LoadedMesh {
   Mesh mesh;
   std::string format;               // "VTK XML UnstructuredGrid", "legacy VTK STRUCTURED_GRID", ...
   std::vector<std::string> notes;   // conversions and skips, one sentence each
+  bool share = false;               // only ReadOptions' share of a partitioned file's pieces was read
 };
 
 struct ReadOptions {
   std::string vdb_grid;  // which grid of a .vdb defines the mesh; empty: the first float grid
+  // One reader's share of a partitioned file's P pieces (a .pvtu's, or a series step's parts):
+  // pieces [P part / parts, P (part + 1) / parts) when P >= parts (LoadedMesh::share), else all.
+  int part = 0, parts = 1;
 };
 
 // Reads any supported file by its extension. A .pvd reads its first time step (see

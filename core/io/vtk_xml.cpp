@@ -504,7 +504,7 @@ Result<LoadedMesh> read_vtk_xml(const std::filesystem::path& path) {
   });
 }
 
-Result<LoadedMesh> read_pvtu(const std::filesystem::path& path) {
+Result<LoadedMesh> read_pvtu(const std::filesystem::path& path, const ReadOptions& options) {
   return guarded(path.string(), [&]() -> Result<LoadedMesh> {
     XmlFile f;
     f.load(path);
@@ -514,7 +514,12 @@ Result<LoadedMesh> read_pvtu(const std::filesystem::path& path) {
     out.format = "VTK XML PUnstructuredGrid";
     std::vector<Mesh> pieces;
     std::vector<std::string> names;
-    for (pugi::xml_node piece : grid.children("Piece")) {
+    std::vector<pugi::xml_node> listed;
+    for (pugi::xml_node piece : grid.children("Piece")) listed.push_back(piece);
+    const auto [first, last] = piece_share(listed.size(), options.part, options.parts);
+    out.share = last - first < listed.size();
+    for (std::size_t k = first; k < last; ++k) {
+      const pugi::xml_node piece = listed[k];
       const std::string source = attr(piece, "Source");
       if (source.empty()) fail("<Piece> without a Source attribute");
       const std::filesystem::path piece_path = path.parent_path() / source;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cstring>
 #include <limits>
 #include <numeric>
 
@@ -125,6 +126,19 @@ ScalarField restrict_scalar(const ScalarField& scalar, const MeshPart& part) {
   out.values.reserve(ids.size());
   for (const std::int64_t i : ids) out.values.push_back(scalar.values[static_cast<std::size_t>(i)]);
   return out;
+}
+
+void restrict_fields(const Mesh& whole, MeshPart& part) {
+  for (const Field& field : whole.fields) {
+    const std::vector<std::int64_t>& ids = field.association == Association::node ? part.global_nodes : part.global_cells;
+    const DataArray& from = field.data;
+    const std::size_t tuple = static_cast<std::size_t>(from.components) * scalar_size(from.type);
+    DataArray to = DataArray::make(from.type, from.components, static_cast<std::int64_t>(ids.size()));
+    for (std::size_t k = 0; k < ids.size(); ++k) {
+      std::memcpy(to.bytes.data() + k * tuple, from.bytes.data() + static_cast<std::size_t>(ids[k]) * tuple, tuple);
+    }
+    part.mesh.fields.push_back({field.name, field.association, std::move(to)});
+  }
 }
 
 }  // namespace pbvr::core

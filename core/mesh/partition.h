@@ -40,4 +40,8 @@ Result<MeshPart> extract_part(const MeshView& mesh, std::span<const std::int32_t
 // global ids); min, max and the NaN count stay the whole mesh's, so the TF fits as on one rank.
 ScalarField restrict_scalar(const ScalarField& scalar, const MeshPart& part);
 
+// The whole mesh's fields restricted to the part, added to part.mesh (node or cell tuples by the
+// part's global ids), for a part that goes through the in-situ adaptor as a solver's piece does.
+void restrict_fields(const Mesh& whole, MeshPart& part);
+
 }  // namespace pbvr::core

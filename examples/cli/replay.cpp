@@ -11,12 +11,23 @@
 // round-robin to the ranks, each rendering its own through its own adaptor into DIR/rankR (a
 // complete output of its steps: Cinema index, log, images). Every rank fixes camera, dt and TF
 // range from the first selected step, as one rank does, so the images of all ranks match.
+//
+// For a series too large for one rank (mpirun -np N pbvr replay ... --distribute image): every step
+// is rendered by all ranks together through one collective adaptor, each projecting a part of
+// the step's mesh, and rank 0 writes DIR. A step of at least N pieces (a .pvtu's, or a .pvd
+// step's parts) is split by pieces: each rank reads only its own share, and draws the nodes it
+// has (interface nodes by each rank that has them, each with its own cells' volume: an image of
+// the same distribution). A step of fewer pieces is read whole by every rank and split as
+// mpirun pbvr render splits it (core/mesh/partition.h: ghost layer and global ids), which gives
+// the one-rank image bit for bit.
 #include <iostream>
 
 #include "core/geometry/geometry.h"
 #include "core/image/scene_setup.h"
 #include "core/io/parse.h"
 #include "core/io/readers.h"
+#include "core/mesh/merge.h"
+#include "core/mesh/partition.h"
 #include "examples/cli/commands.h"
 #include "examples/cli/mode_options.h"
 #include "examples/cli/scene_options.h"
@@ -115,6 +126,30 @@ core::Status fix_view_from(const core::Mesh& first, insitu::Options& o) {
   return core::Status::success();
 }
 
+// One step's mesh on this rank under --distribute image, and the arrays its StepInput borrows.
+struct RankStep {
+  core::Mesh mesh;                 // the share of pieces, the whole (one rank) or this rank's part
+  std::optional<core::MeshPart> part;
+  core::MeshView view() const { return part ? part->mesh.view() : mesh.view(); }
+  core::ArrayView ids(const std::vector<std::int64_t>& v) const {
+    return {reinterpret_cast<const std::byte*>(v.data()), core::ScalarType::int64, static_cast<std::int64_t>(v.size()), 0};
+  }
+};
+
+// The whole step split as pbvr render splits it: coincident nodes merged first in node mode (as
+// one rank's adaptor merges them), then this rank's spatial part with its fields.
+core::Status split_whole_step(RankStep& out, const insitu::Ranks& ranks, insitu::Mode mode) {
+  if (mode == insitu::Mode::node) {
+    PBVR_ASSIGN_OR_RETURN(std::optional<core::MergeResult> merged,
+                          core::merge_if_coincident(out.mesh.view(), core::default_merge_tolerance(out.mesh.view())));
+    if (merged) out.mesh = std::move(merged->mesh);
+  }
+  PBVR_ASSIGN_OR_RETURN(const std::vector<std::int32_t> cell_part, core::spatial_partition(out.mesh.view(), ranks.size()));
+  PBVR_ASSIGN_OR_RETURN(out.part, core::extract_part(out.mesh.view(), cell_part, ranks.rank()));
+  core::restrict_fields(out.mesh, *out.part);
+  return core::Status::success();
+}
+
 }  // namespace
 
 int run_replay(std::span<char* const> argv) {
@@ -135,13 +170,14 @@ int run_replay(std::span<char* const> argv) {
   auto options = replay_options(*args, *scene);
   if (!options.ok()) return report_failure(options.status().message);
   const std::string distribute = args->get("distribute").value_or("steps");
-  if (distribute != "steps") {
-    return report_failure(cat("--distribute: '", distribute, "' is not available; steps (round-robin over the ranks) is"));
+  if (distribute != "steps" && distribute != "image") {
+    return report_failure(cat("--distribute: '", distribute, "' is neither steps (round-robin over the ranks) nor image (every step by all ranks)"));
   }
   auto launched = insitu::Ranks::from_launcher();
   if (!launched.ok()) return report_failure(launched.status().message);
   insitu::Ranks& ranks = **launched;
-  if (ranks.size() > 1) {
+  const bool by_image = distribute == "image" && ranks.size() > 1;
+  if (ranks.size() > 1 && !by_image) {
     // Each rank's share, and the view one rank would fix at the first selected step.
     std::vector<std::size_t> mine;
     for (std::size_t k = static_cast<std::size_t>(ranks.rank()); k < steps->size(); k += static_cast<std::size_t>(ranks.size())) {
@@ -153,30 +189,49 @@ int run_replay(std::span<char* const> argv) {
     if (auto s = ranks.agree(fixed); !s.ok()) return ranks.root() ? report_failure(s.message) : 1;
     *steps = std::move(mine);
   }
-  auto adaptor = insitu::Adaptor::create(std::move(options).value());
-  if (!adaptor.ok()) return report_failure(adaptor.status().message);
+  const insitu::Mode mode = options->mode;
+  auto adaptor = insitu::Adaptor::create(std::move(options).value(), by_image ? &ranks : nullptr);
+  if (!adaptor.ok()) return ranks.root() || !by_image ? report_failure(adaptor.status().message) : 1;
+  const bool talk = ranks.root() || !by_image;  // under --distribute image rank 0 speaks for all
 
   std::optional<core::Mesh> previous;
   std::int64_t version = 0;
   std::size_t failed = 0;
   for (const std::size_t k : *steps) {
-    auto loaded = core::io::read_series_step(*series, k);
-    if (!loaded.ok()) return report_failure(loaded.status().message);
+    const core::io::ReadOptions share{.part = by_image ? ranks.rank() : 0, .parts = by_image ? ranks.size() : 1};
+    auto loaded = core::io::read_series_step(*series, k, share);
+    // A broken series stops the replay, on every rank at once.
+    const core::Status read = by_image ? ranks.agree(loaded.status()) : loaded.status();
+    if (!read.ok()) return talk ? report_failure(read.message) : 1;
     if (!previous || !same_geometry(*previous, loaded->mesh)) ++version;
-    previous = std::move(loaded->mesh);
-    const insitu::StepInput step{previous->view(), version, {}, static_cast<std::int64_t>(k), series->steps[k].time, 0.0};
+    previous = loaded->mesh;
+    RankStep mine{std::move(loaded->mesh), {}};
+    if (by_image && !loaded->share) {
+      if (auto s = ranks.agree(split_whole_step(mine, ranks, mode)); !s.ok()) return talk ? report_failure(s.message) : 1;
+    }
+    insitu::StepInput step{.mesh = mine.view(), .topology_version = version, .cycle = static_cast<std::int64_t>(k),
+                           .time = series->steps[k].time};
+    if (mine.part) {
+      step.global_node_ids = mine.ids(mine.part->global_nodes);
+      step.global_cell_ids = mine.ids(mine.part->global_cells);
+    }
     if (auto s = (*adaptor)->execute(step); !s.ok()) {
       ++failed;
-      std::cerr << "pbvr: " << scene->input.string() << ": " << s.message << "\n";
+      if (talk) std::cerr << "pbvr: " << scene->input.string() << ": " << s.message << "\n";
       continue;
     }
-    std::cout << "step " << k << " (time " << series->steps[k].time << ") rendered\n";
+    if (talk) std::cout << "step " << k << " (time " << series->steps[k].time << ") rendered\n";
   }
   const insitu::Stats stats = (*adaptor)->stats();
-  const auto into = ranks.size() > 1 ? scene->output / cat("rank", ranks.rank()) : scene->output;
-  std::cout << "replayed " << stats.renders << " of " << steps->size() << " steps (" << stats.mesh_setups << " mesh setups) into "
-            << (into / "pbvr.cdb").string() << (ranks.size() > 1 ? cat(" on rank ", ranks.rank(), " of ", ranks.size()) : "") << "\n";
-  return failed == 0 ? 0 : report_failure(cat(failed, " of ", steps->size(), " steps failed"));
+  const bool by_steps = ranks.size() > 1 && !by_image;
+  const auto into = by_steps ? scene->output / cat("rank", ranks.rank()) : scene->output;
+  if (talk) {
+    std::cout << "replayed " << stats.renders << " of " << steps->size() << " steps (" << stats.mesh_setups << " mesh setups) into "
+              << (into / "pbvr.cdb").string() << (by_steps ? cat(" on rank ", ranks.rank(), " of ", ranks.size()) : "")
+              << (by_image ? cat(" on ", ranks.size(), " ranks") : "") << "\n";
+  }
+  if (failed == 0) return 0;
+  return talk ? report_failure(cat(failed, " of ", steps->size(), " steps failed")) : 1;
 }
 
 }  // namespace pbvr::cli

@@ -2,6 +2,7 @@
 // type), against an independent quadrature of the Jacobian, and node-volume invariants.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <random>
@@ -12,6 +13,8 @@
 #include <glm/gtc/matrix_transform.hpp>
 
 #include "core/geometry/geometry.h"
+#include "core/mesh/generate.h"
+#include "core/mesh/partition.h"
 #include "core/io/readers.h"
 #include "tests/core/test_util.h"
 
@@ -190,6 +193,42 @@ TEST(Geometry, BoundsAndMeanEdgeLength) {
   EXPECT_EQ(b.lo, dvec3(0, 0, 0));
   EXPECT_EQ(b.hi, dvec3(1, 1, 1));
   EXPECT_NEAR(b.diagonal(), std::sqrt(3.0), 1e-15);
+}
+
+// The mean edge length is an exact sum: the parts of a split mesh (their own cells; the ghost
+// layer left out) add up to the whole mesh's mean, bit for bit, and so does the reversed order.
+TEST(Geometry, MeanEdgeLengthDoesNotDependOnTheSplit) {
+  const Mesh box = box_mesh({7, 5, 3}, dvec3(-0.3, 0.1, 0.0), dvec3(1.7, 1.3, 0.9), BoxCells::tetrahedra);
+  const double whole = mean_edge_length(box.view());
+  EXPECT_NEAR(whole, 0.3, 0.2);
+  for (const int parts : {2, 3, 5}) {
+    auto cell_part = spatial_partition(box.view(), parts);
+    ASSERT_TRUE(cell_part.ok());
+    std::vector<MeshPart> pieces;
+    int exponent = -1000;
+    for (int part = 0; part < parts; ++part) {
+      auto piece = extract_part(box.view(), *cell_part, part);
+      ASSERT_TRUE(piece.ok());
+      exponent = std::max(exponent, longest_edge_exponent(piece->mesh.view()));
+      pieces.push_back(std::move(piece).value());
+    }
+    EdgeLengthSum total;
+    for (const MeshPart& piece : pieces) {
+      const EdgeLengthSum s = edge_length_sum(piece.mesh.view(), exponent);
+      for (std::size_t k = 0; k < s.limbs.size(); ++k) total.limbs[k] += s.limbs[k];
+      total.edges += s.edges;
+    }
+    EXPECT_EQ(total.edges, static_cast<std::uint64_t>(6 * box.cell_count()));
+    EXPECT_EQ(mean_edge_length(total, exponent), whole) << parts << " parts";
+  }
+  Mesh reversed;
+  reversed.points = box.points;
+  std::array<std::int64_t, kMaxCellNodes> ids{};
+  for (std::int64_t e = box.cell_count() - 1; e >= 0; --e) {
+    const int n = box.view().cell_nodes(e, ids);
+    reversed.add_cell(box.view().cell_type(e), std::span<const std::int64_t>(ids.data(), n));
+  }
+  EXPECT_EQ(mean_edge_length(reversed.view()), whole);
 }
 
 // Two tets sharing the face (1, 2, 3): nodes 0 and 4 are in one cell each.

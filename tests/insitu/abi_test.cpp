@@ -19,6 +19,7 @@ uint32_t pbvr_c99_init_size(int which);
 namespace {
 
 #define PBVR_C_VALUE(name) {#name, static_cast<long long>(name)}
+#define PBVR_C_OFFSET(type, field) {"offsetof(" #type ", " #field ")", static_cast<long long>(offsetof(type, field))}
 
 // Every value the Fortran module mirrors, from the C header.
 const std::map<std::string, long long>& c_values() {
@@ -42,12 +43,43 @@ const std::map<std::string, long long>& c_values() {
       {"sizeof(pbvr_mesh)", sizeof(pbvr_mesh)}, {"sizeof(pbvr_state)", sizeof(pbvr_state)},
       {"sizeof(pbvr_options)", sizeof(pbvr_options)},
       {"pbvr_field.struct_size", sizeof(pbvr_field)}, {"pbvr_mesh.struct_size", sizeof(pbvr_mesh)},
-      {"pbvr_state.struct_size", sizeof(pbvr_state)}, {"pbvr_options.struct_size", sizeof(pbvr_options)}};
+      {"pbvr_state.struct_size", sizeof(pbvr_state)}, {"pbvr_options.struct_size", sizeof(pbvr_options)},
+      PBVR_C_OFFSET(pbvr_array, count), PBVR_C_OFFSET(pbvr_array, offset), PBVR_C_OFFSET(pbvr_array, stride),
+      PBVR_C_OFFSET(pbvr_array, type), PBVR_C_OFFSET(pbvr_array, reserved),
+      PBVR_C_OFFSET(pbvr_field, association), PBVR_C_OFFSET(pbvr_field, name),
+      PBVR_C_OFFSET(pbvr_field, component_count), PBVR_C_OFFSET(pbvr_field, reserved),
+      PBVR_C_OFFSET(pbvr_field, components), PBVR_C_OFFSET(pbvr_mesh, shape),
+      PBVR_C_OFFSET(pbvr_mesh, topology_version), PBVR_C_OFFSET(pbvr_mesh, node_count),
+      PBVR_C_OFFSET(pbvr_mesh, cell_count), PBVR_C_OFFSET(pbvr_mesh, coords),
+      PBVR_C_OFFSET(pbvr_mesh, connectivity), PBVR_C_OFFSET(pbvr_mesh, shapes),
+      PBVR_C_OFFSET(pbvr_mesh, offsets), PBVR_C_OFFSET(pbvr_mesh, ghost_cells),
+      PBVR_C_OFFSET(pbvr_mesh, node_owner), PBVR_C_OFFSET(pbvr_mesh, fields),
+      PBVR_C_OFFSET(pbvr_mesh, field_count), PBVR_C_OFFSET(pbvr_mesh, reserved),
+      PBVR_C_OFFSET(pbvr_mesh, global_node_ids), PBVR_C_OFFSET(pbvr_mesh, global_cell_ids),
+      PBVR_C_OFFSET(pbvr_state, communicator), PBVR_C_OFFSET(pbvr_state, cycle),
+      PBVR_C_OFFSET(pbvr_state, time), PBVR_C_OFFSET(pbvr_state, solver_step_s),
+      PBVR_C_OFFSET(pbvr_options, mode), PBVR_C_OFFSET(pbvr_options, output_dir),
+      PBVR_C_OFFSET(pbvr_options, file_template), PBVR_C_OFFSET(pbvr_options, field),
+      PBVR_C_OFFSET(pbvr_options, tf), PBVR_C_OFFSET(pbvr_options, device), PBVR_C_OFFSET(pbvr_options, width),
+      PBVR_C_OFFSET(pbvr_options, height), PBVR_C_OFFSET(pbvr_options, repetitions),
+      PBVR_C_OFFSET(pbvr_options, subpixel_level), PBVR_C_OFFSET(pbvr_options, outputs),
+      PBVR_C_OFFSET(pbvr_options, save_data), PBVR_C_OFFSET(pbvr_options, overwrite),
+      PBVR_C_OFFSET(pbvr_options, max_failures), PBVR_C_OFFSET(pbvr_options, seed),
+      PBVR_C_OFFSET(pbvr_options, camera_fields), PBVR_C_OFFSET(pbvr_options, range_from_data),
+      PBVR_C_OFFSET(pbvr_options, validation), PBVR_C_OFFSET(pbvr_options, time_budget_s),
+      PBVR_C_OFFSET(pbvr_options, dt), PBVR_C_OFFSET(pbvr_options, range), PBVR_C_OFFSET(pbvr_options, eye),
+      PBVR_C_OFFSET(pbvr_options, target), PBVR_C_OFFSET(pbvr_options, up),
+      PBVR_C_OFFSET(pbvr_options, fovy_degrees), PBVR_C_OFFSET(pbvr_options, ortho_height),
+      PBVR_C_OFFSET(pbvr_options, background), PBVR_C_OFFSET(pbvr_options, steering_interval_s),
+      PBVR_C_OFFSET(pbvr_options, sampler), PBVR_C_OFFSET(pbvr_options, reserved),
+      PBVR_C_OFFSET(pbvr_options, cell_radius), PBVR_C_OFFSET(pbvr_options, cell_radius_pixels),
+      PBVR_C_OFFSET(pbvr_options, max_particles), PBVR_C_OFFSET(pbvr_options, use_communicator),
+      PBVR_C_OFFSET(pbvr_options, communicator)};
   return values;
 }
 
 TEST(Abi, EnumValuesArePinned) {
-  EXPECT_EQ(PBVR_ABI_VERSION, 1);
+  EXPECT_EQ(PBVR_ABI_VERSION, 2);
   EXPECT_EQ(PBVR_MAX_COMPONENTS, 9);
   const int status[] = {PBVR_OK, PBVR_INVALID_ARGUMENT, PBVR_IO_ERROR, PBVR_UNSUPPORTED,
                         PBVR_OUT_OF_MEMORY, PBVR_DEVICE_ERROR, PBVR_INTERNAL, PBVR_DISABLED};
@@ -91,7 +123,7 @@ TEST(Abi, StructLayoutsArePinned) {
   EXPECT_EQ(offsetof(pbvr_field, component_count), 16u);
   EXPECT_EQ(offsetof(pbvr_field, components), 24u);
 
-  EXPECT_EQ(sizeof(pbvr_mesh), 368u);
+  EXPECT_EQ(sizeof(pbvr_mesh), 448u);
   EXPECT_EQ(offsetof(pbvr_mesh, shape), 4u);
   EXPECT_EQ(offsetof(pbvr_mesh, topology_version), 8u);
   EXPECT_EQ(offsetof(pbvr_mesh, node_count), 16u);
@@ -104,6 +136,9 @@ TEST(Abi, StructLayoutsArePinned) {
   EXPECT_EQ(offsetof(pbvr_mesh, node_owner), 312u);
   EXPECT_EQ(offsetof(pbvr_mesh, fields), 352u);
   EXPECT_EQ(offsetof(pbvr_mesh, field_count), 360u);
+  EXPECT_EQ(offsetof(pbvr_mesh, reserved), 364u);
+  EXPECT_EQ(offsetof(pbvr_mesh, global_node_ids), 368u);  // ABI version 2
+  EXPECT_EQ(offsetof(pbvr_mesh, global_cell_ids), 408u);
 
   EXPECT_EQ(sizeof(pbvr_state), 32u);
   EXPECT_EQ(offsetof(pbvr_state, communicator), 4u);
@@ -111,7 +146,7 @@ TEST(Abi, StructLayoutsArePinned) {
   EXPECT_EQ(offsetof(pbvr_state, time), 16u);
   EXPECT_EQ(offsetof(pbvr_state, solver_step_s), 24u);
 
-  EXPECT_EQ(sizeof(pbvr_options), 280u);
+  EXPECT_EQ(sizeof(pbvr_options), 288u);
   EXPECT_EQ(offsetof(pbvr_options, mode), 4u);
   EXPECT_EQ(offsetof(pbvr_options, output_dir), 8u);
   EXPECT_EQ(offsetof(pbvr_options, file_template), 16u);
@@ -144,6 +179,8 @@ TEST(Abi, StructLayoutsArePinned) {
   EXPECT_EQ(offsetof(pbvr_options, cell_radius), 256u);
   EXPECT_EQ(offsetof(pbvr_options, cell_radius_pixels), 264u);
   EXPECT_EQ(offsetof(pbvr_options, max_particles), 272u);
+  EXPECT_EQ(offsetof(pbvr_options, use_communicator), 280u);  // ABI version 2
+  EXPECT_EQ(offsetof(pbvr_options, communicator), 284u);
 }
 
 TEST(Abi, C99SeesTheSameStructs) {
@@ -162,10 +199,15 @@ TEST(Abi, FortranModuleMatchesTheHeader) {
   const auto run = pbvr::test::run_command(PBVR_FORTRAN_ABI);
   ASSERT_EQ(run.status, 0) << run.err;
   std::map<std::string, long long> fortran;
+  // "NAME VALUE" per line; a name may hold spaces ("offsetof(pbvr_mesh, shape)").
   std::istringstream in(run.out);
-  std::string name;
-  long long value = 0;
-  while (in >> name >> value) fortran[name] = value;
+  for (std::string line; std::getline(in, line);) {
+    const std::size_t space = line.find_last_of(' ');
+    if (space == std::string::npos) continue;
+    std::size_t end = space;
+    while (end > 0 && line[end - 1] == ' ') --end;
+    fortran[line.substr(line.find_first_not_of(' '), end - line.find_first_not_of(' '))] = std::stoll(line.substr(space + 1));
+  }
   for (const auto& [key, c] : c_values()) {
     ASSERT_TRUE(fortran.count(key)) << key << " is missing from the Fortran module's report";
     EXPECT_EQ(fortran[key], c) << key;

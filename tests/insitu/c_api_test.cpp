@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstddef>
 #include <cstring>
 #include <vector>
 
@@ -175,6 +176,42 @@ TEST(CApi, StructSizeDecidesWhatIsRead) {
   EXPECT_EQ(pbvr_finalize(h), PBVR_OK);
   bigger[sizeof(pbvr_options) + 3] = 0;
   EXPECT_EQ(pbvr_initialize(reinterpret_cast<const pbvr_options*>(bigger.data()), &h), PBVR_OK) << pbvr_last_error(h);
+  EXPECT_EQ(pbvr_finalize(h), PBVR_OK);
+  // A solver built against ABI version 1: its smaller structs are read, the newer fields as 0
+  // (here a communicator it never set: the bytes past its struct are not read).
+  o.struct_size = static_cast<std::uint32_t>(offsetof(pbvr_options, use_communicator));
+  o.use_communicator = 1;
+  o.overwrite = 1;
+  EXPECT_EQ(pbvr_initialize(&o, &h), PBVR_OK) << pbvr_last_error(h);
+  Solver solver;
+  pbvr::Mesh mesh = solver.mesh();
+  pbvr_mesh version1 = *mesh.get();
+  version1.struct_size = static_cast<std::uint32_t>(offsetof(pbvr_mesh, global_node_ids));
+  pbvr_state state = PBVR_STATE_INIT;
+  EXPECT_EQ(pbvr_execute(h, &version1, &state), PBVR_OK) << pbvr_last_error(h);
+  EXPECT_EQ(nlohmann::json::parse(pbvr_about(h))["ranks"], 1);
+  EXPECT_EQ(pbvr_finalize(h), PBVR_OK);
+  // Between the two versions' sizes: neither.
+  o.struct_size = static_cast<std::uint32_t>(offsetof(pbvr_options, communicator));
+  EXPECT_EQ(pbvr_initialize(&o, &h), PBVR_INVALID_ARGUMENT);
+  EXPECT_NE(std::string(pbvr_last_error(h)).find("ABI version 1"), std::string::npos) << pbvr_last_error(h);
+  EXPECT_EQ(pbvr_finalize(h), PBVR_OK);
+}
+
+TEST(CApi, UseCommunicatorIsAFlag) {
+  TempDir dir;
+  pbvr_options o = small_options((dir / "flag").string());
+  o.use_communicator = 2;
+  pbvr_handle* h = nullptr;
+  EXPECT_EQ(pbvr_initialize(&o, &h), PBVR_INVALID_ARGUMENT);
+  EXPECT_NE(std::string(pbvr_last_error(h)).find("options.use_communicator 2 is neither 0 nor 1"), std::string::npos) << pbvr_last_error(h);
+  EXPECT_EQ(pbvr_finalize(h), PBVR_OK);
+  // Without MPI_Init (this test program never calls it), or in a build without MPI, a communicator
+  // is refused with the reason.
+  o.use_communicator = 1;
+  const pbvr_status status = pbvr_initialize(&o, &h);
+  EXPECT_TRUE(status == PBVR_INVALID_ARGUMENT || status == PBVR_UNSUPPORTED) << status;
+  EXPECT_NE(std::string(pbvr_last_error(h)).find("MPI"), std::string::npos) << pbvr_last_error(h);
   EXPECT_EQ(pbvr_finalize(h), PBVR_OK);
 }
 

@@ -1,13 +1,13 @@
-! Prints every enumerator and struct size of the pbvr Fortran module as "NAME VALUE" lines, for
-! tests/insitu/abi_test.cpp to check against pbvr.h.
+! Prints every enumerator, struct size and field offset of the pbvr Fortran module as "NAME VALUE"
+! lines, for tests/insitu/abi_test.cpp to check against pbvr.h.
 program fortran_abi
   use pbvr
   implicit none
-  type(pbvr_array) :: a
-  type(pbvr_field) :: f
-  type(pbvr_mesh) :: m
-  type(pbvr_state) :: s
-  type(pbvr_options) :: o
+  type(pbvr_array), target :: a
+  type(pbvr_field), target :: f
+  type(pbvr_mesh), target :: m
+  type(pbvr_state), target :: s
+  type(pbvr_options), target :: o
 
   call put("PBVR_ABI_VERSION", int(PBVR_ABI_VERSION, c_int64_t))
   call put("PBVR_MAX_COMPONENTS", int(PBVR_MAX_COMPONENTS, c_int64_t))
@@ -57,6 +57,71 @@ program fortran_abi
   call put("pbvr_mesh.struct_size", int(m%struct_size, c_int64_t))
   call put("pbvr_state.struct_size", int(s%struct_size, c_int64_t))
   call put("pbvr_options.struct_size", int(o%struct_size, c_int64_t))
+  ! Field offsets (every field after the first), as the bind(c) types lay them out.
+  call put("offsetof(pbvr_array, count)", offset(c_loc(a), c_loc(a%count)))
+  call put("offsetof(pbvr_array, offset)", offset(c_loc(a), c_loc(a%offset)))
+  call put("offsetof(pbvr_array, stride)", offset(c_loc(a), c_loc(a%stride)))
+  call put("offsetof(pbvr_array, type)", offset(c_loc(a), c_loc(a%type)))
+  call put("offsetof(pbvr_array, reserved)", offset(c_loc(a), c_loc(a%reserved)))
+  call put("offsetof(pbvr_field, association)", offset(c_loc(f), c_loc(f%association)))
+  call put("offsetof(pbvr_field, name)", offset(c_loc(f), c_loc(f%name)))
+  call put("offsetof(pbvr_field, component_count)", offset(c_loc(f), c_loc(f%component_count)))
+  call put("offsetof(pbvr_field, reserved)", offset(c_loc(f), c_loc(f%reserved)))
+  call put("offsetof(pbvr_field, components)", offset(c_loc(f), c_loc(f%components)))
+  call put("offsetof(pbvr_mesh, shape)", offset(c_loc(m), c_loc(m%shape)))
+  call put("offsetof(pbvr_mesh, topology_version)", offset(c_loc(m), c_loc(m%topology_version)))
+  call put("offsetof(pbvr_mesh, node_count)", offset(c_loc(m), c_loc(m%node_count)))
+  call put("offsetof(pbvr_mesh, cell_count)", offset(c_loc(m), c_loc(m%cell_count)))
+  call put("offsetof(pbvr_mesh, coords)", offset(c_loc(m), c_loc(m%coords)))
+  call put("offsetof(pbvr_mesh, connectivity)", offset(c_loc(m), c_loc(m%connectivity)))
+  call put("offsetof(pbvr_mesh, shapes)", offset(c_loc(m), c_loc(m%shapes)))
+  call put("offsetof(pbvr_mesh, offsets)", offset(c_loc(m), c_loc(m%offsets)))
+  call put("offsetof(pbvr_mesh, ghost_cells)", offset(c_loc(m), c_loc(m%ghost_cells)))
+  call put("offsetof(pbvr_mesh, node_owner)", offset(c_loc(m), c_loc(m%node_owner)))
+  call put("offsetof(pbvr_mesh, fields)", offset(c_loc(m), c_loc(m%fields)))
+  call put("offsetof(pbvr_mesh, field_count)", offset(c_loc(m), c_loc(m%field_count)))
+  call put("offsetof(pbvr_mesh, reserved)", offset(c_loc(m), c_loc(m%reserved)))
+  call put("offsetof(pbvr_mesh, global_node_ids)", offset(c_loc(m), c_loc(m%global_node_ids)))
+  call put("offsetof(pbvr_mesh, global_cell_ids)", offset(c_loc(m), c_loc(m%global_cell_ids)))
+  call put("offsetof(pbvr_state, communicator)", offset(c_loc(s), c_loc(s%communicator)))
+  call put("offsetof(pbvr_state, cycle)", offset(c_loc(s), c_loc(s%cycle)))
+  call put("offsetof(pbvr_state, time)", offset(c_loc(s), c_loc(s%time)))
+  call put("offsetof(pbvr_state, solver_step_s)", offset(c_loc(s), c_loc(s%solver_step_s)))
+  call put("offsetof(pbvr_options, mode)", offset(c_loc(o), c_loc(o%mode)))
+  call put("offsetof(pbvr_options, output_dir)", offset(c_loc(o), c_loc(o%output_dir)))
+  call put("offsetof(pbvr_options, file_template)", offset(c_loc(o), c_loc(o%file_template)))
+  call put("offsetof(pbvr_options, field)", offset(c_loc(o), c_loc(o%field)))
+  call put("offsetof(pbvr_options, tf)", offset(c_loc(o), c_loc(o%tf)))
+  call put("offsetof(pbvr_options, device)", offset(c_loc(o), c_loc(o%device)))
+  call put("offsetof(pbvr_options, width)", offset(c_loc(o), c_loc(o%width)))
+  call put("offsetof(pbvr_options, height)", offset(c_loc(o), c_loc(o%height)))
+  call put("offsetof(pbvr_options, repetitions)", offset(c_loc(o), c_loc(o%repetitions)))
+  call put("offsetof(pbvr_options, subpixel_level)", offset(c_loc(o), c_loc(o%subpixel_level)))
+  call put("offsetof(pbvr_options, outputs)", offset(c_loc(o), c_loc(o%outputs)))
+  call put("offsetof(pbvr_options, save_data)", offset(c_loc(o), c_loc(o%save_data)))
+  call put("offsetof(pbvr_options, overwrite)", offset(c_loc(o), c_loc(o%overwrite)))
+  call put("offsetof(pbvr_options, max_failures)", offset(c_loc(o), c_loc(o%max_failures)))
+  call put("offsetof(pbvr_options, seed)", offset(c_loc(o), c_loc(o%seed)))
+  call put("offsetof(pbvr_options, camera_fields)", offset(c_loc(o), c_loc(o%camera_fields)))
+  call put("offsetof(pbvr_options, range_from_data)", offset(c_loc(o), c_loc(o%range_from_data)))
+  call put("offsetof(pbvr_options, validation)", offset(c_loc(o), c_loc(o%validation)))
+  call put("offsetof(pbvr_options, time_budget_s)", offset(c_loc(o), c_loc(o%time_budget_s)))
+  call put("offsetof(pbvr_options, dt)", offset(c_loc(o), c_loc(o%dt)))
+  call put("offsetof(pbvr_options, range)", offset(c_loc(o), c_loc(o%range)))
+  call put("offsetof(pbvr_options, eye)", offset(c_loc(o), c_loc(o%eye)))
+  call put("offsetof(pbvr_options, target)", offset(c_loc(o), c_loc(o%target)))
+  call put("offsetof(pbvr_options, up)", offset(c_loc(o), c_loc(o%up)))
+  call put("offsetof(pbvr_options, fovy_degrees)", offset(c_loc(o), c_loc(o%fovy_degrees)))
+  call put("offsetof(pbvr_options, ortho_height)", offset(c_loc(o), c_loc(o%ortho_height)))
+  call put("offsetof(pbvr_options, background)", offset(c_loc(o), c_loc(o%background)))
+  call put("offsetof(pbvr_options, steering_interval_s)", offset(c_loc(o), c_loc(o%steering_interval_s)))
+  call put("offsetof(pbvr_options, sampler)", offset(c_loc(o), c_loc(o%sampler)))
+  call put("offsetof(pbvr_options, reserved)", offset(c_loc(o), c_loc(o%reserved)))
+  call put("offsetof(pbvr_options, cell_radius)", offset(c_loc(o), c_loc(o%cell_radius)))
+  call put("offsetof(pbvr_options, cell_radius_pixels)", offset(c_loc(o), c_loc(o%cell_radius_pixels)))
+  call put("offsetof(pbvr_options, max_particles)", offset(c_loc(o), c_loc(o%max_particles)))
+  call put("offsetof(pbvr_options, use_communicator)", offset(c_loc(o), c_loc(o%use_communicator)))
+  call put("offsetof(pbvr_options, communicator)", offset(c_loc(o), c_loc(o%communicator)))
 
 contains
 
@@ -65,5 +130,11 @@ contains
     integer(c_int64_t), intent(in) :: value
     write(*, '(a, 1x, i0)') name, value
   end subroutine put
+
+  ! Bytes from the start of a struct to one of its fields.
+  integer(c_int64_t) function offset(struct, field)
+    type(c_ptr), intent(in) :: struct, field
+    offset = int(transfer(field, 0_c_intptr_t) - transfer(struct, 0_c_intptr_t), c_int64_t)
+  end function offset
 
 end program fortran_abi

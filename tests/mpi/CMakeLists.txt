@@ -15,7 +15,35 @@ pbvr_target(pbvr_mpi_tests)
 target_link_libraries(pbvr_mpi_tests PRIVATE pbvr_insitu GTest::gtest)
 target_compile_definitions(pbvr_mpi_tests PRIVATE PBVR_DATA_DIR="${PBVR_DATA_DIR}" PBVR_CLI="$<TARGET_FILE:pbvr>")
 
+# The in-situ adaptor over a communicator, through the C ABI (libpbvr), as a solver drives it.
+add_executable(pbvr_mpi_insitu_tests insitu_ranks_test.cpp)
+pbvr_target(pbvr_mpi_insitu_tests)
+target_link_libraries(pbvr_mpi_insitu_tests PRIVATE pbvr_shared pbvr_core MPI::MPI_C GTest::gtest nlohmann_json::nlohmann_json)
+target_compile_definitions(pbvr_mpi_insitu_tests PRIVATE PBVR_TEST_WORK="${CMAKE_CURRENT_BINARY_DIR}/insitu" OMPI_SKIP_MPICXX MPICH_SKIP_MPICXX)
+
 foreach(ranks 1 2 4)
+  add_test(NAME Mpi.Insitu.np${ranks} COMMAND "${MPIEXEC_EXECUTABLE}" --oversubscribe -np ${ranks} $<TARGET_FILE:pbvr_mpi_insitu_tests>)
+  set_tests_properties(Mpi.Insitu.np${ranks} PROPERTIES LABELS "mpi;gpu" TIMEOUT 300 ENVIRONMENT "${PBVR_MPI_TEST_ENVIRONMENT}")
+  # The heat examples over MPI: one image per step, from rank 0 alone, each equal to the serial
+  # run's. C++: with a steered TF after step 1, and at 4 ranks over 3 cell layers (an empty rank).
+  add_test(NAME Mpi.HeatMatchesOneProcess.np${ranks}
+    COMMAND "${CMAKE_COMMAND}" -DSERIAL=$<TARGET_FILE:pbvr_heat> -DEXAMPLE=$<TARGET_FILE:pbvr_heat> -DMPI_FLAG=--mpi
+            "-DARGS=--out;@OUT@;--steps;3;--cells;3;--size;64x64;--tf-change-at;1" "-DSUMMARY=pbvr_heat: 3 steps"
+            "-DIMAGES=pbvr_000000.png;pbvr_000001.png;pbvr_000001_tf1.png;pbvr_000002.png" -DLOG_LINES=5
+            -DMPIEXEC=${MPIEXEC_EXECUTABLE} -DRANKS=${ranks} -DWORK=${CMAKE_CURRENT_BINARY_DIR}/heat_np${ranks}
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/heat_ranks.cmake)
+  set_tests_properties(Mpi.HeatMatchesOneProcess.np${ranks} PROPERTIES LABELS "mpi;gpu" TIMEOUT 120
+                                                                       ENVIRONMENT "${PBVR_MPI_TEST_ENVIRONMENT}")
+  if(TARGET pbvr_heat_fortran_mpi)
+    add_test(NAME Mpi.FortranHeatMatchesOneProcess.np${ranks}
+      COMMAND "${CMAKE_COMMAND}" -DSERIAL=$<TARGET_FILE:pbvr_heat_fortran> -DEXAMPLE=$<TARGET_FILE:pbvr_heat_fortran_mpi>
+              "-DARGS=@OUT@;3;6" "-DSUMMARY=pbvr_heat_fortran_mpi: 3 steps"
+              "-DIMAGES=pbvr_000000.png;pbvr_000001.png;pbvr_000002.png" -DLOG_LINES=3
+              -DMPIEXEC=${MPIEXEC_EXECUTABLE} -DRANKS=${ranks} -DWORK=${CMAKE_CURRENT_BINARY_DIR}/heat_fortran_np${ranks}
+              -P ${CMAKE_CURRENT_SOURCE_DIR}/heat_ranks.cmake)
+    set_tests_properties(Mpi.FortranHeatMatchesOneProcess.np${ranks} PROPERTIES LABELS "mpi;gpu" TIMEOUT 120
+                                                                           ENVIRONMENT "${PBVR_MPI_TEST_ENVIRONMENT}")
+  endif()
   add_test(NAME Mpi.Ranks.np${ranks} COMMAND "${MPIEXEC_EXECUTABLE}" --oversubscribe -np ${ranks} $<TARGET_FILE:pbvr_mpi_tests>)
   set_tests_properties(Mpi.Ranks.np${ranks} PROPERTIES LABELS "mpi;gpu" TIMEOUT 120
                                                        ENVIRONMENT "${PBVR_MPI_TEST_ENVIRONMENT}")

@@ -33,24 +33,62 @@ std::uint64_t sample_of(int rank, std::size_t i) {
 }
 
 TEST(Ranks, CompositeIsTheMinimumOverRanksInEachRanksRows) {
-  // In its rows a rank gets the minimum over all ranks; elsewhere it keeps its own samples.
-  auto ranks = fresh_ranks();
-  const std::uint32_t w = 13, h = 11, l = 2, k = 3;  // rows do not split evenly over 2 or 4 ranks
-  const std::size_t per_repetition = std::size_t{w} * l * h * l;
-  std::vector<std::uint64_t> samples(per_repetition * k);
-  for (std::size_t i = 0; i < samples.size(); ++i) samples[i] = sample_of(ranks->rank(), i);
-  ASSERT_TRUE(ranks->composite(core::Status::success(), {samples, w, h, l, k}).ok());
-  const auto [first, last] = Ranks::rows(ranks->rank(), ranks->size(), static_cast<int>(h));
-  for (std::size_t i = 0; i < samples.size(); ++i) {
-    const auto row = static_cast<int>(i / k / (std::size_t{w} * l) / l);  // repetitions interleaved
-    std::uint64_t expected = sample_of(ranks->rank(), i);
-    if (row >= first && row < last) {
-      for (int r = 0; r < ranks->size(); ++r) expected = std::min(expected, sample_of(r, i));
+  // In its rows a rank gets the minimum over all ranks; elsewhere it keeps its own samples. Both
+  // methods; the rectangles of dense samples span the whole image, so they send what a
+  // reduce-scatter would less this rank's own rows.
+  for (const CompositeMethod method : {CompositeMethod::rectangles, CompositeMethod::reduce_scatter}) {
+    auto ranks = fresh_ranks();
+    ranks->set_composite_method(method);
+    const std::uint32_t w = 13, h = 11, l = 2, k = 3;  // rows do not split evenly over 2 or 4 ranks
+    const std::size_t per_repetition = std::size_t{w} * l * h * l;
+    std::vector<std::uint64_t> samples(per_repetition * k);
+    for (std::size_t i = 0; i < samples.size(); ++i) samples[i] = sample_of(ranks->rank(), i);
+    ASSERT_TRUE(ranks->composite(core::Status::success(), {samples, w, h, l, k}).ok());
+    const auto [first, last] = Ranks::rows(ranks->rank(), ranks->size(), static_cast<int>(h));
+    for (std::size_t i = 0; i < samples.size(); ++i) {
+      const auto row = static_cast<int>(i / k / (std::size_t{w} * l) / l);  // repetitions interleaved
+      std::uint64_t expected = sample_of(ranks->rank(), i);
+      if (row >= first && row < last) {
+        for (int r = 0; r < ranks->size(); ++r) expected = std::min(expected, sample_of(r, i));
+      }
+      ASSERT_EQ(samples[i], expected) << "sample " << i << " (pixel row " << row << ") on rank " << ranks->rank();
     }
-    ASSERT_EQ(samples[i], expected) << "sample " << i << " (pixel row " << row << ") on rank " << ranks->rank();
+    if (ranks->size() > 1) {
+      const std::size_t own = static_cast<std::size_t>(last - first) * w * l * l * k;
+      EXPECT_EQ(ranks->stats().sample_bytes, (samples.size() - (method == CompositeMethod::rectangles ? own : 0)) * 8);
+    }
+  }
+}
+
+TEST(Ranks, RectanglesSendOnlyWhatARankCovers) {
+  // Rank r hits samples in one small rectangle only: columns [2r, 2r + 3), sample rows [r, r + 5)
+  // of a 16 x 16 grid (L = 1, 2 repetitions); it sends those of its rows that lie in the other
+  // ranks' slices, and every rank's slice ends up the minimum over all ranks.
+  auto ranks = fresh_ranks();
+  const std::uint32_t w = 16, h = 16, k = 2;
+  const auto hit = [](int rank, std::uint32_t x, std::uint32_t y, std::uint32_t rep) -> std::uint64_t {
+    const bool inside = x >= 2u * rank && x < 2u * rank + 3 && y >= static_cast<std::uint32_t>(rank) && y < static_cast<std::uint32_t>(rank) + 5;
+    return inside ? (std::uint64_t{y} << 40) + (std::uint64_t{x} << 8) + 16 * rep + static_cast<std::uint64_t>(rank) : vk::kEmptySample;
+  };
+  std::vector<std::uint64_t> samples(std::size_t{w} * h * k);
+  for (std::uint32_t y = 0; y < h; ++y)
+    for (std::uint32_t x = 0; x < w; ++x)
+      for (std::uint32_t rep = 0; rep < k; ++rep) samples[(y * w + x) * k + rep] = hit(ranks->rank(), x, y, rep);
+  ASSERT_TRUE(ranks->composite(core::Status::success(), {samples, w, h, 1, k}).ok());
+  const auto [first, last] = Ranks::rows(ranks->rank(), ranks->size(), static_cast<int>(h));
+  for (std::uint32_t y = static_cast<std::uint32_t>(first); y < static_cast<std::uint32_t>(last); ++y) {
+    for (std::uint32_t x = 0; x < w; ++x) {
+      for (std::uint32_t rep = 0; rep < k; ++rep) {
+        std::uint64_t expected = vk::kEmptySample;
+        for (int r = 0; r < ranks->size(); ++r) expected = std::min(expected, hit(r, x, y, rep));
+        ASSERT_EQ(samples[(y * w + x) * k + rep], expected) << "x " << x << " y " << y << " on rank " << ranks->rank();
+      }
+    }
   }
   if (ranks->size() > 1) {
-    EXPECT_EQ(ranks->stats().sample_bytes, samples.size() * 8);
+    std::size_t sent_rows = 0;
+    for (int y = ranks->rank(); y < ranks->rank() + 5; ++y) sent_rows += y < first || y >= last;
+    EXPECT_EQ(ranks->stats().sample_bytes, sent_rows * 3 * k * 8);
   }
 }
 

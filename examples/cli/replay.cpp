@@ -130,6 +130,7 @@ core::Status fix_view_from(const core::Mesh& first, insitu::Options& o) {
 struct RankStep {
   core::Mesh mesh;                 // the share of pieces, the whole (one rank) or this rank's part
   std::optional<core::MeshPart> part;
+  std::vector<std::int32_t> owners;  // the rank that draws each of the part's nodes
   core::MeshView view() const { return part ? part->mesh.view() : mesh.view(); }
   core::ArrayView ids(const std::vector<std::int64_t>& v) const {
     return {reinterpret_cast<const std::byte*>(v.data()), core::ScalarType::int64, static_cast<std::int64_t>(v.size()), 0};
@@ -147,6 +148,8 @@ core::Status split_whole_step(RankStep& out, const insitu::Ranks& ranks, insitu:
   PBVR_ASSIGN_OR_RETURN(const std::vector<std::int32_t> cell_part, core::spatial_partition(out.mesh.view(), ranks.size()));
   PBVR_ASSIGN_OR_RETURN(out.part, core::extract_part(out.mesh.view(), cell_part, ranks.rank()));
   core::restrict_fields(out.mesh, *out.part);
+  const std::vector<std::int32_t> owners = core::node_owners(out.mesh.view(), cell_part);
+  for (const std::int64_t g : out.part->global_nodes) out.owners.push_back(owners[static_cast<std::size_t>(g)]);
   return core::Status::success();
 }
 
@@ -214,6 +217,8 @@ int run_replay(std::span<char* const> argv) {
     if (mine.part) {
       step.global_node_ids = mine.ids(mine.part->global_nodes);
       step.global_cell_ids = mine.ids(mine.part->global_cells);
+      step.node_owner = {reinterpret_cast<const std::byte*>(mine.owners.data()), core::ScalarType::int32,
+                         static_cast<std::int64_t>(mine.owners.size()), 0};
     }
     if (auto s = (*adaptor)->execute(step); !s.ok()) {
       ++failed;

@@ -651,6 +651,45 @@ UnstructuredPiece one_tetra(double x, double value) {
   return p;
 }
 
+// A reader's share of the pieces (one rank of a distributed replay): of 3 pieces, reader r of 2
+// reads [3r/2, 3(r+1)/2); with more readers than pieces each reads them all. A .pvd step's parts
+// are shared out the same way.
+TEST(IoFormatsParallel, ReadersShareThePieces) {
+  TempDir dir;
+  const XmlEncoding enc{Encoding::ascii, HeaderType::uint32, false, 0};
+  std::string pieces, parts;
+  for (int k = 0; k < 3; ++k) {
+    const std::string name = pbvr::core::cat("p", k, ".vtu");
+    write_text(dir / name, vtu({one_tetra(2.0 * k, k)}, enc));
+    pieces += pbvr::core::cat("<Piece Source=\"", name, "\"/>\n");
+    parts += pbvr::core::cat("<DataSet timestep=\"0\" part=\"", k, "\" file=\"", name, "\"/>\n");
+  }
+  write_text(dir / "all.pvtu",
+             "<?xml version=\"1.0\"?>\n<VTKFile type=\"PUnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\">\n"
+             "<PUnstructuredGrid><PPoints><PDataArray type=\"Float64\" NumberOfComponents=\"3\"/></PPoints>\n" +
+                 pieces + "</PUnstructuredGrid>\n</VTKFile>\n");
+  write_text(dir / "series.pvd", "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\">\n<Collection>\n" + parts +
+                                     "</Collection>\n</VTKFile>\n");
+  auto series = io::read_series(dir / "series.pvd");
+  ASSERT_TRUE(series.ok()) << series.status().message;
+  for (const bool pvtu : {true, false}) {
+    const auto read = [&](int part, int count) {
+      const io::ReadOptions share{.part = part, .parts = count};
+      auto loaded = pvtu ? io::read_mesh(dir / "all.pvtu", share) : io::read_series_step(*series, 0, share);
+      EXPECT_TRUE(loaded.ok()) << loaded.status().message;
+      return std::move(loaded).value();
+    };
+    const io::LoadedMesh first = read(0, 2), second = read(1, 2), all = read(1, 4);
+    EXPECT_TRUE(first.share);
+    EXPECT_TRUE(second.share);
+    EXPECT_FALSE(all.share);
+    EXPECT_EQ(first.mesh.cell_count(), 1);   // piece 0
+    EXPECT_EQ(second.mesh.cell_count(), 2);  // pieces 1 and 2
+    EXPECT_EQ(all.mesh.cell_count(), 3);
+    EXPECT_EQ(second.mesh.points.data_as<double>()[0], 2.0) << (pvtu ? "pvtu" : "pvd");
+  }
+}
+
 // The collection lists the later time first, and the earlier time in two parts.
 TEST(IoFormatsParallel, PvdSortsStepsAndCombinesParts) {
   TempDir dir;

@@ -65,11 +65,17 @@ foreach(ranks 1 2 4)
               -P ${CMAKE_CURRENT_SOURCE_DIR}/render_ranks.cmake)
     set_tests_properties(${test} PROPERTIES LABELS "mpi;gpu" TIMEOUT 120 ENVIRONMENT "${PBVR_MPI_TEST_ENVIRONMENT}")
   endforeach()
-  # Batch: pbvr replay --distribute steps.
-  add_test(NAME Mpi.ReplayStepsMatchOneRank.np${ranks}
-    COMMAND "${CMAKE_COMMAND}" -DPBVR=$<TARGET_FILE:pbvr> -DMPIEXEC=${MPIEXEC_EXECUTABLE} -DRANKS=${ranks}
-            -DINPUT=${PBVR_DATA_DIR}/mfem/tinyzoo/heat.pvd -DWORK=${CMAKE_CURRENT_BINARY_DIR}/replay_np${ranks}
-            -P ${CMAKE_CURRENT_SOURCE_DIR}/replay_ranks.cmake)
-  set_tests_properties(Mpi.ReplayStepsMatchOneRank.np${ranks} PROPERTIES LABELS "mpi;gpu" TIMEOUT 120
-                                                                      ENVIRONMENT "${PBVR_MPI_TEST_ENVIRONMENT}")
+  # Batch: pbvr replay --distribute steps (round-robin) and image (each step on all ranks): node
+  # particles over MFEM's discontinuous mixed cells (merged first), cell particles.
+  foreach(case "steps;--mode;node" "image;--mode;node" "image;--mode;cell")
+    list(GET case 0 distribute)
+    list(GET case 2 mode)
+    set(test Mpi.Replay.${distribute}.${mode}.np${ranks})
+    add_test(NAME ${test}
+      COMMAND "${CMAKE_COMMAND}" -DPBVR=$<TARGET_FILE:pbvr> -DMPIEXEC=${MPIEXEC_EXECUTABLE} -DRANKS=${ranks} -DDISTRIBUTE=${distribute}
+              "-DMODE=--mode;${mode}" -DINPUT=${PBVR_DATA_DIR}/mfem/tinyzoo/heat.pvd
+              -DWORK=${CMAKE_CURRENT_BINARY_DIR}/replay_${distribute}_${mode}_np${ranks}
+              -P ${CMAKE_CURRENT_SOURCE_DIR}/replay_ranks.cmake)
+    set_tests_properties(${test} PROPERTIES LABELS "mpi;gpu" TIMEOUT 120 ENVIRONMENT "${PBVR_MPI_TEST_ENVIRONMENT}")
+  endforeach()
 endforeach()

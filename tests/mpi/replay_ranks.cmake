@@ -1,14 +1,16 @@
-# cmake -DPBVR=pbvr -DMPIEXEC=mpirun -DRANKS=N -DINPUT=SERIES.pvd -DWORK=DIR -P replay_ranks.cmake
-# The batch mode: `mpirun -np N pbvr replay --distribute steps` deals the steps round-robin
-# to the ranks (DIR/rankR each; DIR itself on one rank), and every step's image equals the one-rank replay's, byte for byte
-# (all ranks fix camera, dt and TF range at the first step, as one rank does).
+# cmake -DPBVR=pbvr -DMPIEXEC=mpirun -DRANKS=N -DINPUT=SERIES.pvd -DWORK=DIR -DDISTRIBUTE=steps|image -P replay_ranks.cmake
+# `mpirun -np N pbvr replay --distribute steps` deals the steps round-robin to the ranks (DIR/rankR
+# each; DIR itself on one rank; all ranks fix camera, dt and TF range at the first step, as one
+# rank does); `--distribute image` renders every step on all ranks together, rank 0 writing DIR.
+# Either way every step's image equals the one-rank replay's, byte for byte.
+cmake_policy(VERSION 3.20)
 file(REMOVE_RECURSE "${WORK}")
-set(args --size 64x64 --repetitions 4)
+set(args --size 64x64 --repetitions 4 ${MODE})
 execute_process(COMMAND "${PBVR}" replay "${INPUT}" ${args} -o "${WORK}/one" RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
 if(NOT rc EQUAL 0)
   message(FATAL_ERROR "one rank failed (${rc}): ${out}${err}")
 endif()
-execute_process(COMMAND "${MPIEXEC}" --oversubscribe -np ${RANKS} "${PBVR}" replay "${INPUT}" ${args} --distribute steps -o "${WORK}/ranks"
+execute_process(COMMAND "${MPIEXEC}" --oversubscribe -np ${RANKS} "${PBVR}" replay "${INPUT}" ${args} --distribute ${DISTRIBUTE} -o "${WORK}/ranks"
                 RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
 if(NOT rc EQUAL 0)
   message(FATAL_ERROR "${RANKS} ranks failed (${rc}): ${out}${err}")
@@ -20,7 +22,7 @@ if(count LESS 2)
 endif()
 foreach(image IN LISTS images)
   get_filename_component(name "${image}" NAME)
-  if(RANKS EQUAL 1)  # one rank writes DIR itself
+  if(RANKS EQUAL 1 OR DISTRIBUTE STREQUAL "image")  # DIR itself
     file(GLOB copies "${WORK}/ranks/pbvr.cdb/image/${name}")
   else()
     file(GLOB copies "${WORK}/ranks/rank*/pbvr.cdb/image/${name}")
@@ -35,4 +37,10 @@ foreach(image IN LISTS images)
     message(FATAL_ERROR "${name} differs between one rank and ${RANKS} ranks (${copies})")
   endif()
 endforeach()
-message(STATUS "${count} steps over ${RANKS} ranks: identical to one rank")
+if(DISTRIBUTE STREQUAL "image" AND RANKS GREATER 1)
+  file(GLOB per_rank "${WORK}/ranks/rank*")
+  if(per_rank)
+    message(FATAL_ERROR "--distribute image wrote per-rank folders: ${per_rank}")
+  endif()
+endif()
+message(STATUS "${count} steps over ${RANKS} ranks (--distribute ${DISTRIBUTE}): identical to one rank")

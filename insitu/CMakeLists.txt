@@ -17,7 +17,8 @@ endif()
 
 # libpbvr.so: the C ABI (pbvr.h). It exports exactly the functions in pbvr.symbols.txt (a version
 # script made from that list hides everything else, the static core/vk/insitu code included), so
-# it brings no symbol of ours into the solver beyond them. SOVERSION = PBVR_ABI_VERSION.
+# it brings no symbol of ours into the solver beyond them. SOVERSION changes only with an ABI change
+# that breaks older callers: none yet (ABI version 2 appended fields, and version-1 structs are still read).
 file(STRINGS pbvr.symbols.txt PBVR_EXPORTED_SYMBOLS)
 list(JOIN PBVR_EXPORTED_SYMBOLS ";\n    " _pbvr_globals)
 set(PBVR_VERSION_SCRIPT "${CMAKE_CURRENT_BINARY_DIR}/pbvr.map")
@@ -57,6 +58,13 @@ endif()
 # pbvr::fortran in projects with Fortran enabled, pbvr::fortran_mpi with MPI too) and pkg-config's
 # pbvr.pc. pbvr_mpi.f90 only when the library has MPI.
 include(CMakePackageConfigHelpers)
+if(MPI_C_FOUND)
+  set(PBVR_PACKAGE_MPI ON)
+  set(PBVR_MPI_NAME "${MPI_C_LIBRARIES}")
+else()
+  set(PBVR_PACKAGE_MPI OFF)
+  set(PBVR_MPI_NAME "none")
+endif()
 set(PBVR_CMAKE_DIR "${CMAKE_INSTALL_LIBDIR}/cmake/pbvr")
 install(TARGETS pbvr_shared EXPORT pbvrTargets LIBRARY DESTINATION "${CMAKE_INSTALL_LIBDIR}")
 install(FILES pbvr.h pbvr.hpp pbvr.f90 DESTINATION "${CMAKE_INSTALL_INCLUDEDIR}/pbvr")

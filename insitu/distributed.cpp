@@ -150,7 +150,7 @@ core::Status Ranks::composite(const core::Status& local, const vk::SamplePass& p
   PBVR_TRY(agree(local));
   if (size_ == 1) return core::Status::success();
   const auto started = std::chrono::steady_clock::now();
-  core::Status s = method_ == CompositeMethod::rectangles ? composite_rectangles(pass) : composite_reduce_scatter(pass);
+  core::Status s = method_ == CompositeMethod::reduce_scatter ? composite_reduce_scatter(pass) : composite_rectangles(pass);
   if (!s.ok()) return failure_ = s;
   ++stats_.passes;
   stats_.composite_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
@@ -216,6 +216,17 @@ core::Status Ranks::composite_rectangles(const vk::SamplePass& pass) {
     const auto [first, last] = rows(r, size_, static_cast<int>(pass.height));
     return std::pair{first * L, last * L};
   };
+  if (method_ == CompositeMethod::adaptive) {
+    // What all ranks would send: each rectangle less its part in its own rank's slice, against
+    // the (N - 1) / N of every buffer a reduce-scatter moves.
+    std::size_t outside = 0;
+    for (int r = 0; r < size_; ++r) {
+      const auto [first, last] = slice(r);
+      outside += rects[r].samples() - rects[r].rows(first, last).samples();
+    }
+    const std::size_t samples = std::size_t{pass.width} * pass.height * pass.subpixel * pass.subpixel;
+    if (2 * outside > samples * static_cast<std::size_t>(size_ - 1)) return composite_reduce_scatter(pass);
+  }
   // The words of rectangle `r` (rows already cut), row by row, out of or into the samples.
   const auto each_run = [&](const Rect& r, auto&& f) {
     if (r.empty()) return;

@@ -7,8 +7,8 @@
 //
 // The composite sends only what a rank covers: the rectangle of its samples that a particle hit,
 // cut by the receivers' slices of rows (MPI_Alltoallv), instead of the whole buffer
-// (MPI_Reduce_scatter with MPI_MIN, kept as CompositeMethod::reduce_scatter to measure against).
-// A compact part of a mesh split N ways covers about N^(-2/3) of the screen.
+// (MPI_Reduce_scatter with MPI_MIN), unless the rectangles cover most of the screen
+// (CompositeMethod). A compact part of a mesh split N ways covers about N^(-2/3) of the screen.
 //
 // No mpi.h here (style.md §1). Without MPI in the build, or when pbvr was not started by an MPI
 // launcher, Ranks is the one rank of a serial run and every call is local.
@@ -44,7 +44,11 @@ struct CompositeStats {
 };
 
 enum class CompositeMethod {
-  rectangles,      // each rank sends the samples of its covered rectangle (the default)
+  // Rectangles, unless they would send more than half of what a reduce-scatter sends (the ranks
+  // cover most of the screen, as slabs seen along their normal): there MPI's reduce-scatter is
+  // the faster of the two (docs/mpi.md). Every rank decides alike, from the same rectangles.
+  adaptive,
+  rectangles,      // each rank sends the samples of its covered rectangle
   reduce_scatter,  // each rank hands its whole buffer to MPI_Reduce_scatter
 };
 
@@ -119,7 +123,7 @@ class Ranks {
   std::unique_ptr<Impl> impl_;
   int rank_ = 0, size_ = 1;
   core::Status failure_;  // sticky, once agreed
-  CompositeMethod method_ = CompositeMethod::rectangles;
+  CompositeMethod method_ = CompositeMethod::adaptive;
   CompositeStats stats_;
 };
 

@@ -4,12 +4,18 @@
 //   for n in 1 2 4; do mpirun --oversubscribe -np $n build/bin/pbvr_bench_composite REPORT.json; done
 //
 // Each run appends its rows to REPORT.json (rank 0 writes). One pass of K = 1 repetition at
-// subpixel level L = 1 is timed (the composite hook as the projector calls it: status check,
-// packing, MPI_Reduce_scatter with MPI_MIN on the packed 64-bit samples, unpacking), then the
-// gather of the final image's rows (RGBA + depth floats) to rank 0, warm-up then the median of 7.
-// A frame of R repetitions composites R such buffers (in R / K passes): frame = R x repetition.
-// The samples are random with a third empty, as a sparse volume leaves them; MPI_MIN does not care.
+// subpixel level L = 1 is timed (the composite hook as the projector calls it: status check, then
+// each method of insitu/distributed.h: the covered rectangles exchanged with MPI_Alltoallv, the
+// whole buffer through MPI_Reduce_scatter with MPI_MIN, or the adaptive choice between them), then the gather of the final image's
+// rows (RGBA + depth floats) to rank 0, warm-up then the median of 7. A frame of R repetitions
+// composites R such buffers (in R / K passes): frame = R x repetition.
+// Two coverages: "compact", each rank's particles in a square of side W N^(-1/3) (a compact part
+// of a mesh split N ways covers about N^(-2/3) of the screen), the squares spread along the
+// diagonal; "full", every rank over the whole screen (slabs seen along their normal). Covered
+// samples are random with a third empty, as a sparse volume leaves them.
+#include <array>
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <functional>
 #include <fstream>
@@ -26,11 +32,18 @@ using pbvr::insitu::Ranks;
 using Clock = std::chrono::steady_clock;
 constexpr int kFrameRepetitions = 16;  // R of the default render
 
-nlohmann::json measure(Ranks& ranks, std::uint32_t size) {
+nlohmann::json measure(Ranks& ranks, std::uint32_t size, pbvr::insitu::CompositeMethod method, bool compact) {
   const std::size_t count = std::size_t{size} * size;
-  std::vector<std::uint64_t> samples(count), scratch(count);
+  std::vector<std::uint64_t> samples(count, pbvr::vk::kEmptySample), scratch(count);
   std::mt19937_64 random(static_cast<std::uint64_t>(ranks.rank()) + 1);
-  for (auto& s : samples) s = random() % 3 == 0 ? pbvr::vk::kEmptySample : random();
+  const int n = ranks.size();
+  const auto side = compact ? static_cast<std::uint32_t>(std::ceil(size * std::pow(n, -1.0 / 3.0))) : size;
+  const std::uint32_t at = n > 1 ? (size - side) * static_cast<std::uint32_t>(ranks.rank()) / static_cast<std::uint32_t>(n - 1) : 0;
+  for (std::uint32_t y = at; y < at + side; ++y) {
+    for (std::uint32_t x = at; x < at + side; ++x) samples[std::size_t{y} * size + x] = random() % 3 == 0 ? pbvr::vk::kEmptySample : random();
+  }
+  ranks.set_composite_method(method);
+  std::uint64_t sent = 0;  // bytes this rank sent in the last composite
   bool ok = true;
   double elapsed = 0.0;  // the last timed call's seconds
   // The copies that restore the inputs stay outside the timed region.
@@ -45,9 +58,11 @@ nlohmann::json measure(Ranks& ranks, std::uint32_t size) {
   };
   const pbvr::bench::Timing composite = timed([&] {
     scratch = samples;
+    ranks.reset_stats();
     const auto started = Clock::now();
     const bool done = ranks.composite(pbvr::core::Status::success(), {scratch, size, size, 1, 1}).ok();
     elapsed = std::chrono::duration<double>(Clock::now() - started).count();
+    sent = ranks.stats().sample_bytes;
     return done;
   });
   const pbvr::core::Image image = pbvr::core::Image::make(static_cast<int>(size), static_cast<int>(size), true);
@@ -58,23 +73,29 @@ nlohmann::json measure(Ranks& ranks, std::uint32_t size) {
     elapsed = std::chrono::duration<double>(Clock::now() - started).count();
     return done;
   });
-  const int n = ranks.size();
   const double buffer_bytes = static_cast<double>(count) * 8.0;
-  // Reduce-scatter (ring or recursive halving): each rank sends and receives (N - 1) / N of its
-  // buffer. Gather: rank 0 receives every other rank's rows, 20 bytes per pixel.
-  const double wire_per_rank = buffer_bytes * (n - 1) / n;
+  // Bytes sent, summed over the ranks (the network's load) and the most any rank sent. Gather:
+  // rank 0 receives every other rank's rows, 20 bytes per pixel.
+  std::array<std::uint64_t, 2> total_and_max = {sent, sent};
+  (void)ranks.reduce(pbvr::core::Status::success(), std::span(total_and_max.data(), 1), pbvr::insitu::Reduction::sum);
+  (void)ranks.reduce(pbvr::core::Status::success(), std::span(total_and_max.data() + 1, 1), pbvr::insitu::Reduction::max);
   const double gather_bytes = static_cast<double>(count) * 20.0 * (n - 1) / n;
   return {{"ranks", n},
           {"size", {size, size}},
+          {"method", method == pbvr::insitu::CompositeMethod::adaptive     ? "adaptive"
+                     : method == pbvr::insitu::CompositeMethod::rectangles ? "rectangles"
+                                                                           : "reduce_scatter"},
+          {"coverage", compact ? "compact" : "full"},
           {"ok", ok},
           {"sample_buffer_bytes_per_repetition", buffer_bytes},
-          {"reduce_scatter_bytes_sent_per_rank_per_repetition", wire_per_rank},
+          {"bytes_sent_all_ranks_per_repetition", total_and_max[0]},
+          {"bytes_sent_max_rank_per_repetition", total_and_max[1]},
           {"gather_bytes_to_rank0_per_frame", gather_bytes},
           {"composite_s_per_repetition", composite.to_json()},
           {"gather_s_per_frame", gather.to_json()},
           {"frame_repetitions", kFrameRepetitions},
           {"composite_s_per_frame", composite.median() * kFrameRepetitions + gather.median()},
-          {"bytes_per_rank_per_frame", wire_per_rank * kFrameRepetitions}};
+          {"bytes_sent_max_rank_per_frame", static_cast<double>(total_and_max[1]) * kFrameRepetitions}};
 }
 
 }  // namespace
@@ -91,7 +112,14 @@ int main(int argc, char** argv) {
   }
   Ranks& ranks = **launched;
   std::vector<nlohmann::json> rows;
-  for (const std::uint32_t size : {256u, 512u, 1024u}) rows.push_back(measure(ranks, size));
+  for (const std::uint32_t size : {256u, 512u, 1024u}) {
+    for (const bool compact : {true, false}) {
+      for (const auto method : {pbvr::insitu::CompositeMethod::adaptive, pbvr::insitu::CompositeMethod::rectangles,
+                                pbvr::insitu::CompositeMethod::reduce_scatter}) {
+        rows.push_back(measure(ranks, size, method, compact));
+      }
+    }
+  }
   if (!ranks.root()) return 0;
   const std::filesystem::path path = argv[1];
   nlohmann::json report = {{"benchmark", "depth composite across MPI ranks"},

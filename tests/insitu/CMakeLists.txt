@@ -40,9 +40,11 @@ add_test(NAME Insitu.InstalledPackageBuildsTheExamples
   COMMAND "${CMAKE_COMMAND}" -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
           -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/installed -DGENERATOR=${CMAKE_GENERATOR}
           -DREADELF=${CMAKE_READELF} -DWITH_FORTRAN=$<BOOL:${CMAKE_Fortran_COMPILER}>
+          -DWITH_MPI=$<BOOL:${MPI_C_FOUND}> "-DMPIEXEC=${MPIEXEC_EXECUTABLE}"
           "-DMFEM_DIR=$<$<TARGET_EXISTS:pbvr_heat_mfem>:${MFEM_DIR}>"
           -P ${CMAKE_CURRENT_SOURCE_DIR}/install_examples.cmake)
-set_tests_properties(Insitu.InstalledPackageBuildsTheExamples PROPERTIES LABELS "insitu;gpu;no_sanitizer" TIMEOUT 600)
+set_tests_properties(Insitu.InstalledPackageBuildsTheExamples PROPERTIES LABELS "insitu;gpu;no_sanitizer" TIMEOUT 600
+                     ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1")
 
 # examples/mfem, built when MFEM was found (./pbvr.sh setup --mfem): MFEM's heat equation through
 # the adaptor, fields-only steps after the first, MFEM's cells converted to VTK's node order.

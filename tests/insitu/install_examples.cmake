@@ -1,5 +1,5 @@
 # cmake -DBUILD_DIR=... -DSOURCE_DIR=... -DWORK_DIR=... -DGENERATOR=... -DREADELF=... -DWITH_FORTRAN=0|1
-#       [-DMFEM_DIR=<folder of MFEMConfig.cmake>] -P install_examples.cmake
+#       -DWITH_MPI=0|1 [-DMPIEXEC=mpirun] [-DMFEM_DIR=<folder of MFEMConfig.cmake>] -P install_examples.cmake
 # What a solver does with pbvr: install it into a prefix, then build against the installed
 # package from a separate build folder (find_package(pbvr) for examples/heat, examples/fortran
 # and, given MFEM_DIR, examples/mfem; pkg-config for a plain C compile of
@@ -26,6 +26,25 @@ foreach(file pbvr.cdb/data.csv pbvr.cdb/image/pbvr_000002.png pbvr.cdb/image/pbv
     message(FATAL_ERROR "pbvr_heat built against the installed package wrote no ${file}")
   endif()
 endforeach()
+
+# The package says whether libpbvr has MPI; with it, the installed example runs on 2 ranks.
+file(GLOB_RECURSE configs "${prefix}/*/pbvrConfig.cmake")
+file(READ "${configs}" config)
+if(WITH_MPI)
+  set(expected_mpi ON)
+else()
+  set(expected_mpi OFF)
+endif()
+if(NOT config MATCHES "set\\(pbvr_MPI ${expected_mpi}\\)")
+  message(FATAL_ERROR "the installed pbvrConfig.cmake does not set pbvr_MPI ${expected_mpi}")
+endif()
+if(WITH_MPI AND MPIEXEC)
+  run("${MPIEXEC}" --oversubscribe -np 2 "${WORK_DIR}/heat/pbvr_heat" --mpi --out "${WORK_DIR}/out-heat-mpi" --steps 2 --cells 4 --size 32x32
+      --repetitions 2)
+  if(NOT EXISTS "${WORK_DIR}/out-heat-mpi/pbvr.cdb/image/pbvr_000001.png")
+    message(FATAL_ERROR "pbvr_heat --mpi built against the installed package wrote no image")
+  endif()
+endif()
 
 # A plain C compile with pkg-config's flags.
 file(GLOB_RECURSE pc_files "${prefix}/*/pbvr.pc")

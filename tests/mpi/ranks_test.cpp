@@ -36,7 +36,7 @@ TEST(Ranks, CompositeIsTheMinimumOverRanksInEachRanksRows) {
   // In its rows a rank gets the minimum over all ranks; elsewhere it keeps its own samples. Both
   // methods; the rectangles of dense samples span the whole image, so they send what a
   // reduce-scatter would less this rank's own rows.
-  for (const CompositeMethod method : {CompositeMethod::rectangles, CompositeMethod::reduce_scatter}) {
+  for (const CompositeMethod method : {CompositeMethod::rectangles, CompositeMethod::reduce_scatter, CompositeMethod::adaptive}) {
     auto ranks = fresh_ranks();
     ranks->set_composite_method(method);
     const std::uint32_t w = 13, h = 11, l = 2, k = 3;  // rows do not split evenly over 2 or 4 ranks
@@ -55,6 +55,7 @@ TEST(Ranks, CompositeIsTheMinimumOverRanksInEachRanksRows) {
     }
     if (ranks->size() > 1) {
       const std::size_t own = static_cast<std::size_t>(last - first) * w * l * l * k;
+      // Dense rectangles: the adaptive method takes the reduce-scatter.
       EXPECT_EQ(ranks->stats().sample_bytes, (samples.size() - (method == CompositeMethod::rectangles ? own : 0)) * 8);
     }
   }
@@ -63,7 +64,8 @@ TEST(Ranks, CompositeIsTheMinimumOverRanksInEachRanksRows) {
 TEST(Ranks, RectanglesSendOnlyWhatARankCovers) {
   // Rank r hits samples in one small rectangle only: columns [2r, 2r + 3), sample rows [r, r + 5)
   // of a 16 x 16 grid (L = 1, 2 repetitions); it sends those of its rows that lie in the other
-  // ranks' slices, and every rank's slice ends up the minimum over all ranks.
+  // ranks' slices, and every rank's slice ends up the minimum over all ranks (the default,
+  // adaptive method: small rectangles are sent as rectangles).
   auto ranks = fresh_ranks();
   const std::uint32_t w = 16, h = 16, k = 2;
   const auto hit = [](int rank, std::uint32_t x, std::uint32_t y, std::uint32_t rep) -> std::uint64_t {

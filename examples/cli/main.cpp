@@ -35,7 +35,7 @@ commands:
   replay SERIES.pvd [--field NAME] [--tf TF.json|PRESET] [--range lo,hi|data] [camera, --size, --dt,
             --background as for reference] [--mode node|cell] [cell mode options as for render]
             [--repetitions R] [--subpixel L] [--seed S]
-            [--steps a:b:c] [--exr] [--device SEL] [--distribute steps] -o DIR [--force]
+            [--steps a:b:c] [--exr] [--device SEL] [--distribute steps|image] -o DIR [--force]
                                      re-render a time series through the in-situ adaptor: images,
                                      Cinema index (DIR/pbvr.cdb) and step log as a solver's run
   compare A.exr B.exr [--json]       RMSE and PSNR over linear RGB
@@ -48,7 +48,7 @@ the time so far) when stderr is a terminal; --quiet turns that off
 
 under mpirun -np N: render splits the mesh among the ranks and composites their particles per
 repetition (the image one rank gives); replay --distribute steps deals the steps to the ranks
-(DIR/rankR each)
+(DIR/rankR each), --distribute image renders each step on all ranks together (into DIR)
 )";
 
 }  // namespace

@@ -283,19 +283,29 @@ TEST(InsituRanks, AnErrorOnTheLastRankComesBackOnEveryRankAndFailuresStayInStep)
   const bool last = rank() == size() - 1;
   pbvr::Mesh good = scene.piece(false);
   ASSERT_EQ(adaptor.execute(good, 0, 0.0), PBVR_OK) << adaptor.last_error();
-  // The last rank's piece names a node it does not have (a new topology version: checked).
-  std::vector<std::int64_t> broken = scene.part.mesh.connectivity;
-  if (last && !broken.empty()) broken[5] = scene.part.mesh.node_count() + 3;
-  for (int step = 1; step <= 2; ++step) {
-    pbvr::Mesh mesh = scene.piece(false);
-    mesh.cells(PBVR_SHAPE_TET, broken.data(), scene.part.mesh.cell_count(), 4).topology_version(1 + step);
-    EXPECT_EQ(adaptor.execute(mesh, step, 0.5 * step), PBVR_INVALID_ARGUMENT);
+  const auto expect_from_last_rank = [&](const std::string& what) {
     const std::string message = adaptor.last_error();
     if (size() > 1) {
       EXPECT_NE(message.find("rank " + std::to_string(size() - 1) + ": "), std::string::npos) << message;
     }
-    EXPECT_NE(message.find("node"), std::string::npos) << message;
-  }
+    EXPECT_NE(message.find(what), std::string::npos) << message;
+  };
+  // Step 1: the last rank's description cannot even be read (the C ABI fails it before the
+  // adaptor sees a mesh); the other ranks' steps fail with it.
+  pbvr::Mesh readable = scene.piece(false);
+  pbvr_mesh unreadable = *readable.get();
+  if (last) unreadable.coords[1].data = nullptr;
+  pbvr_state state = PBVR_STATE_INIT;
+  state.cycle = 1;
+  EXPECT_EQ(pbvr_execute(adaptor.get(), &unreadable, &state), PBVR_INVALID_ARGUMENT);
+  expect_from_last_rank("mesh.coords[1] (y)");
+  // Step 2: the last rank's piece names a node it does not have (a new topology version: checked).
+  std::vector<std::int64_t> broken = scene.part.mesh.connectivity;
+  if (last && !broken.empty()) broken[5] = scene.part.mesh.node_count() + 3;
+  pbvr::Mesh mesh = scene.piece(false);
+  mesh.cells(PBVR_SHAPE_TET, broken.data(), scene.part.mesh.cell_count(), 4).topology_version(2);
+  EXPECT_EQ(adaptor.execute(mesh, 2, 1.0), PBVR_INVALID_ARGUMENT);
+  expect_from_last_rank("node");
   // Two failures in a row: disabled on every rank at once.
   EXPECT_NE(adaptor.last_error().find("disabled"), std::string::npos) << adaptor.last_error();
   EXPECT_EQ(adaptor.execute(good, 3, 1.5), PBVR_DISABLED);

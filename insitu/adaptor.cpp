@@ -1,9 +1,11 @@
 #include "insitu/adaptor.h"
 
+#include <algorithm>
 #include <array>
 #include <limits>
 #include <new>
 #include <numeric>
+#include <span>
 #include <tuple>
 
 #include <nlohmann/json.hpp>
@@ -24,9 +26,9 @@ using core::error;
 
 double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
-// The solver's geometry without the cells marked DUPLICATECELL (another rank owns them); node
-// numbering is kept, so the solver's node fields still apply.
-core::Mesh drop_ghost_cells(const core::MeshView& view) {
+// The solver's nodes with the cells `cells` (indices into the view, in that order) and their
+// ghost marks; node numbering is kept, so the solver's node fields still apply.
+core::Mesh copy_cells(const core::MeshView& view, std::span<const std::int64_t> cells) {
   core::Mesh m;
   m.points = core::DataArray::make(core::ScalarType::float64, 3, view.node_count);
   double* p = m.points.data_as<double>();
@@ -37,12 +39,35 @@ core::Mesh drop_ghost_cells(const core::MeshView& view) {
     p[3 * i + 2] = x.z;
   }
   std::array<std::int64_t, core::kMaxCellNodes> ids{};
-  for (std::int64_t e = 0; e < view.cell_count; ++e) {
-    if (view.is_ghost(e)) continue;
+  for (const std::int64_t e : cells) {
     const int n = view.cell_nodes(e, ids);
     m.add_cell(view.cell_type(e), std::span<const std::int64_t>(ids.data(), n));
+    if (!view.ghost_cells.empty()) m.ghost_cells.push_back(view.is_ghost(e) ? 1 : 0);
   }
   return m;
+}
+
+// Without the cells marked DUPLICATECELL (another rank owns them).
+core::Mesh drop_ghost_cells(const core::MeshView& view) {
+  std::vector<std::int64_t> kept;
+  for (std::int64_t e = 0; e < view.cell_count; ++e) {
+    if (!view.is_ghost(e)) kept.push_back(e);
+  }
+  core::MeshView no_marks = view;
+  no_marks.ghost_cells = {};
+  return copy_cells(no_marks, kept);
+}
+
+// The cells sorted by their global ids when the solver's order is another; empty when it is
+// ascending already.
+std::vector<std::int64_t> global_cell_order(const core::ArrayView& ids) {
+  bool ascending = true;
+  for (std::int64_t e = 1; e < ids.count && ascending; ++e) ascending = ids.as_int(e - 1) < ids.as_int(e);
+  if (ascending) return {};
+  std::vector<std::int64_t> order(static_cast<std::size_t>(ids.count));
+  std::iota(order.begin(), order.end(), std::int64_t{0});
+  std::stable_sort(order.begin(), order.end(), [&](std::int64_t a, std::int64_t b) { return ids.as_int(a) < ids.as_int(b); });
+  return order;
 }
 
 bool has_ghost_cells(const core::MeshView& view) {
@@ -547,6 +572,16 @@ core::Status Adaptor::setup_node_particles(core::MeshView geometry, const core::
     }
   }
   const core::ScalarField& node_scalar = merge_map_ ? merged_scalar(scalar, *merge_map_) : scalar;
+  // A node's volume and its cell shares are sums and lists over its cells in mesh order: over
+  // ranks, in global order, so that they come out of the operations one rank does.
+  core::Mesh sorted;
+  if (partitioned() && !step.global_cell_ids.empty()) {
+    const std::vector<std::int64_t> order = global_cell_order(step.global_cell_ids);
+    if (!order.empty()) {
+      sorted = copy_cells(geometry, order);
+      geometry = sorted.view();
+    }
+  }
   auto particles = core::build_node_particles(geometry, node_scalar, core::NodeVolume::dual, false);
   if (!particles.ok()) return error(particles.status().code, core::DataLoc{.field = field_.name}, particles.status().message);
   particles_ = std::move(particles).value();

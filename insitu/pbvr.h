@@ -183,10 +183,10 @@ typedef struct pbvr_mesh {
   int32_t field_count;
   int32_t reserved;
   /* ABI version 2. Optional global ids (int32 or int64, 0 .. 2^32-1), the keys of the particles'
-   * random streams: with both, and each node's cells all on the ranks that draw it (a ghost layer),
-   * N ranks render the image one rank renders, bit for bit, when each rank's cells are in
-   * ascending global order. Without them the keys are this rank's indices: the image is then
-   * one of the same distribution, but depends on the decomposition. */
+   * random streams: with both, and each node's cells all on the rank that draws it (a ghost
+   * layer), N ranks render the image one rank renders, bit for bit, in any order of a rank's
+   * cells. Without them the keys are this rank's indices: the image is then one of the same
+   * distribution, but depends on the decomposition. */
   pbvr_array global_node_ids;
   pbvr_array global_cell_ids;
 } pbvr_mesh;

@@ -9,6 +9,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -123,6 +124,17 @@ struct Scene {
     t_part.clear();
     for (const std::int64_t g : part.global_nodes) t_part.push_back(t_whole[static_cast<std::size_t>(g)]);
   }
+  // The piece's cells in reverse order, as a solver may hold them (pbvr sorts them by global id).
+  void reverse_cells() {
+    core::Mesh& g = part.mesh;
+    std::vector<std::int64_t> connectivity;
+    for (std::int64_t e = g.cell_count() - 1; e >= 0; --e) {
+      connectivity.insert(connectivity.end(), g.connectivity.begin() + 4 * e, g.connectivity.begin() + 4 * e + 4);
+    }
+    g.connectivity = std::move(connectivity);
+    std::reverse(g.ghost_cells.begin(), g.ghost_cells.end());
+    std::reverse(part.global_cells.begin(), part.global_cells.end());
+  }
   // This rank's piece; with `owners` the solver says who draws each node, else pbvr decides.
   pbvr::Mesh piece(bool with_owners) const {
     pbvr::Mesh m;
@@ -201,13 +213,14 @@ void render_one_rank(const std::filesystem::path& dir, int mode, const char* fie
 }
 
 void render_ranks(const std::filesystem::path& dir, int mode, const char* field, int steps, bool with_owners, int parts,
-                  bool full_layer = false) {
+                  bool full_layer = false, bool reversed = false) {
   const std::string out = dir.string();
   pbvr_options o = options_for(out, mode, field);
   pbvr::use_communicator(o, MPI_COMM_WORLD);
   pbvr::Adaptor adaptor(o);
   ASSERT_EQ(adaptor.status(), PBVR_OK) << adaptor.last_error();
   Scene scene(parts, full_layer);
+  if (reversed) scene.reverse_cells();
   for (int step = 0; step < steps; ++step) {
     scene.advance(step);
     pbvr::Mesh mesh = scene.piece(with_owners);
@@ -223,8 +236,11 @@ TEST(InsituRanks, NodeImagesEqualOneRankBitForBit) {
   // Without node_owner, pbvr's rule (the rank whose own cell is the node's lowest-id cell draws
   // it) needs the solvers' kind of ghost layer.
   render_ranks(dir / "ids", PBVR_MODE_NODE, "T", 2, false, size(), true);
+  // Each rank's cells in reverse global order.
+  render_ranks(dir / "reversed", PBVR_MODE_NODE, "T", 2, true, size(), false, true);
   expect_same_images(dir / "one", dir / "owners", 2);
   expect_same_images(dir / "one", dir / "ids", 2);
+  expect_same_images(dir / "one", dir / "reversed", 2);
 }
 
 TEST(InsituRanks, CellImagesEqualOneRankBitForBit) {

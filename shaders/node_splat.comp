@@ -35,7 +35,7 @@ NodeRecord node_at(uint i) {
   uvec4 b = floatBitsToUint(w.words[1]);
   return NodeRecord(a.x, a.y, a.z, a.w, uintBitsToFloat(b.x), b.y, b.z, b.w);
 }
-vec3 node_xyz(uint i) { return node_words_at(i).words[0].xyz; }
+vec4 node_point(uint i) { return node_words_at(i).words[0]; }
 // With one cell type whose cells list their nodes in order (cell e's at e n, n = kMeshCellNodes;
 // vk/node_renderer.cpp), no cell record is read.
 layout(constant_id = PBVR_SPEC_CELL_NODES) const uint kMeshCellNodes = 0u;
@@ -61,15 +61,19 @@ void main() {
   NodeParticleSize size = node_particle_size(n);
   if (size.status == kAlphaZero && counting_band()) splat_skipped = pass.reps_in_pass;
   if (size.status == kParticleDrawn) {
-    vec3 color = tf_lookup(n.scalar).rgb;
-    if (params.shading != 0u) color = shade(color, gradient_at(node).xyz, params.forward);
-    uint payload = pack_color(color);
+    // The colour of the node's particles: one per node, or each particle's own.
+    bool per_particle = params.node_tf_at_particle != 0u;
+    vec3 normal = params.shading != 0u ? gradient_at(node).xyz : vec3(0.0);
+    uint payload = per_particle ? 0u : node_payload(n.scalar, normal);
     int inline_side = splat_inline_side(pass.reps_in_pass);
     uint key = key_at(node);
+    uint transparent = 0u;
     for (uint k = 0u; k < pass.reps_in_pass; ++k) {
       NodeParticle p = place_node_particle(n, size, key, pass.repetition_base + k);
-      if (p.status == kParticleDrawn) splat(p.center, p.radius, payload, k, inline_side);
+      if (p.status == kParticleDrawn) splat(p.center, p.radius, per_particle ? node_payload(p.scalar, normal) : payload, k, inline_side);
+      else if (p.status == kAlphaZero) ++transparent;
     }
+    if (counting_band()) splat_skipped += transparent;
   }
   flush_splat_counts();
 }

@@ -15,7 +15,7 @@ using vec3 = glm::vec3;
 static_assert(sizeof(NodeRecord) == 32);
 static_assert(sizeof(CornerRecord) == 12);
 static_assert(sizeof(CellRecord) == 8);
-static_assert(sizeof(RenderParams) == 40 * 4);
+static_assert(sizeof(RenderParams) == 44 * 4);
 // std430 (as GLSL lays RenderParams out): a vec3 at a multiple of 16 bytes.
 static_assert(sizeof(vec3) == 12 && offsetof(RenderParams, forward) == 16 && offsetof(RenderParams, right) == 32 &&
               offsetof(RenderParams, up) == 48 && offsetof(RenderParams, shading) == 116 &&

@@ -31,6 +31,7 @@ gpu::RenderParams render_params(const Camera& camera, const TransferTable& table
   p.table_size = static_cast<std::uint32_t>(table.entries.size());
   p.seed = s.seed;
   p.shading = s.shading ? 1u : 0u;
+  p.node_tf_at_particle = s.node_tf_at_particle ? 1u : 0u;
   p.background = glm::vec3(s.background);
   p.sample_count = p.width * p.subpixel * p.height * p.subpixel;
   p.band_first_row = 0;

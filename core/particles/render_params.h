@@ -19,6 +19,10 @@ struct ParticleSettings {
   double dt = 0.0;            // > 0
   glm::dvec3 background{0.0};
   bool shading = false;       // Lambert shading from node gradients
+  // Node particles: the TF read at each particle's scalar, interpolated in its cell at the point
+  // it is placed (the extinction follows sigma(S(x))), or at its node's scalar (sigma(S_i) over the
+  // node's whole share). docs/method.md §3.
+  bool node_tf_at_particle = true;
   // Particle radii above this many pixels are capped (counted). 0: no cap. A footprint is
   // clipped to the image, so one particle never costs more than the image's samples, while any
   // cap shrinks the coverage of the particles it bites (a fixed 64 px made a camera inside the

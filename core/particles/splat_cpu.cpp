@@ -44,7 +44,7 @@ struct Kernel {
   gpu::RenderParams params;
 
   NodeRecord node_at(uint i) const { return nodes[i]; }
-  pbvr_vec3 node_xyz(uint i) const { return {nodes[i].x, nodes[i].y, nodes[i].z}; }
+  pbvr_vec4 node_point(uint i) const { return {nodes[i].x, nodes[i].y, nodes[i].z, nodes[i].scalar}; }
   CornerRecord corner_at(uint c) const { return corners[c]; }
   CellRecord cell_at(uint e) const { return node_cells[e]; }
   uint connectivity_at(uint k) const { return connectivity[k]; }
@@ -74,7 +74,7 @@ std::optional<Particle> NodeKernel::particle(std::uint32_t node, std::uint32_t r
   const gpu::NodeRecord n = k_->node_at(node);
   const auto p = k_->place_node_particle(n, k_->node_particle_size(n), keys_[node], repetition);
   if (p.status != kernel::Kernel::kParticleDrawn) return std::nullopt;
-  return Particle{p.center, p.radius};
+  return Particle{p.center, p.radius, k_->node_payload(p.scalar, glm::vec3(0.0f))};
 }
 
 namespace {

@@ -23,6 +23,7 @@ namespace pbvr::core {
 struct Particle {
   glm::vec3 center;
   float radius;
+  std::uint32_t payload;  // its packed colour (unshaded)
 };
 
 namespace kernel {

@@ -20,7 +20,7 @@ layout(std430, binding = 5) readonly buffer Connectivity { uint connectivity[]; 
 layout(push_constant) uniform Push { RasterConstants pass; };
 
 NodeRecord node_at(uint i) { return nodes[i]; }
-vec3 node_xyz(uint i) { return vec3(nodes[i].x, nodes[i].y, nodes[i].z); }
+vec4 node_point(uint i) { return vec4(nodes[i].x, nodes[i].y, nodes[i].z, nodes[i].scalar); }
 CornerRecord corner_at(uint c) { return corners[c]; }
 CellRecord cell_at(uint e) { return cells[e]; }
 uint connectivity_at(uint k) { return connectivity[k]; }
@@ -58,5 +58,5 @@ void main() {
   v_ray = vec4(f.a0, f.a1, f.b0, f.b1);
   v_center = vec3(f.cx, f.cy, f.r_samples);
   v_range = ivec4(f.x0, f.x1, f.y0, f.y1);
-  v_payload = pack_color(tf_lookup(n.scalar).rgb);
+  v_payload = node_payload(p.scalar, vec3(0.0));
 }

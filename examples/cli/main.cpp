@@ -26,8 +26,8 @@ commands:
                                      render the exact emission-absorption integral (CPU ray caster)
   render FILE [the reference options] [--mode node|cell] [--repetitions R] [--subpixel L]
             [--seed S] [--auto RMSE|PSNRdB] [--device SEL] [--report FILE.json]
-            node mode: [--density claim|dual] [--shading] [--radius-cap PX] [--line-radius W]
-            [--line-radius-px P] [--merge-nodes auto|on|off]
+            node mode: [--density claim|dual] [--tf-at particle|node] [--shading] [--radius-cap PX]
+            [--line-radius W] [--line-radius-px P] [--merge-nodes auto|on|off]
             cell mode: [--sampler uniform|metropolis|rejection] [--radius W | --radius-pixels P]
             [--max-particles N]
                                      particle-based volume rendering on Vulkan; several --tf give

@@ -90,6 +90,10 @@ struct RenderParams {
   uint sampler_kind;       // process 2: kSamplerUniform, kSamplerMetropolis, kSamplerRejection
   uint cell_field;         // process 2: 1 when the scalar is per cell
   uint max_per_cell;       // process 2: cap on particles of one cell in one repetition
+  // Process 1: 1 when the TF is read at each particle's scalar, interpolated at its position in
+  // its cell; 0 at its node's scalar (docs/method.md §3).
+  uint node_tf_at_particle;
+  uint pad0, pad1, pad2;   // the struct's size a multiple of 16 bytes (std430 arrays of it)
 };
 
 // Per-dispatch values (push constants).

@@ -21,6 +21,11 @@ pbvr_target(pbvr_mpi_insitu_tests)
 target_link_libraries(pbvr_mpi_insitu_tests PRIVATE pbvr_shared pbvr_core MPI::MPI_C GTest::gtest nlohmann_json::nlohmann_json)
 target_compile_definitions(pbvr_mpi_insitu_tests PRIVATE PBVR_TEST_WORK="${CMAKE_CURRENT_BINARY_DIR}/insitu" OMPI_SKIP_MPICXX MPICH_SKIP_MPICXX)
 
+# A mesh written as a parallel writer leaves it: pieces with their ghost layers, a .pvtu, a .pvd.
+add_executable(pbvr_test_write_pieces write_pieces.cpp)
+pbvr_target(pbvr_test_write_pieces)
+target_link_libraries(pbvr_test_write_pieces PRIVATE pbvr_core)
+
 foreach(ranks 1 2 4)
   add_test(NAME Mpi.Insitu.np${ranks} COMMAND "${MPIEXEC_EXECUTABLE}" --oversubscribe -np ${ranks} $<TARGET_FILE:pbvr_mpi_insitu_tests>)
   set_tests_properties(Mpi.Insitu.np${ranks} PROPERTIES LABELS "mpi;gpu" TIMEOUT 300 ENVIRONMENT "${PBVR_MPI_TEST_ENVIRONMENT}")
@@ -65,6 +70,13 @@ foreach(ranks 1 2 4)
               -P ${CMAKE_CURRENT_SOURCE_DIR}/render_ranks.cmake)
     set_tests_properties(${test} PROPERTIES LABELS "mpi;gpu" TIMEOUT 120 ENVIRONMENT "${PBVR_MPI_TEST_ENVIRONMENT}")
   endforeach()
+  # --distribute image of a series of 4-piece .pvtu steps: each rank reads its own pieces.
+  add_test(NAME Mpi.Replay.image_pieces.np${ranks}
+    COMMAND "${CMAKE_COMMAND}" -DPBVR=$<TARGET_FILE:pbvr> -DWRITE_PIECES=$<TARGET_FILE:pbvr_test_write_pieces>
+            -DMPIEXEC=${MPIEXEC_EXECUTABLE} -DRANKS=${ranks} -DINPUT=${PBVR_DATA_DIR}/vtk/post.vtk
+            -DWORK=${CMAKE_CURRENT_BINARY_DIR}/replay_pieces_np${ranks} -P ${CMAKE_CURRENT_SOURCE_DIR}/replay_pieces.cmake)
+  set_tests_properties(Mpi.Replay.image_pieces.np${ranks} PROPERTIES LABELS "mpi;gpu" TIMEOUT 120
+                                                                   ENVIRONMENT "${PBVR_MPI_TEST_ENVIRONMENT}")
   # Batch: pbvr replay --distribute steps (round-robin) and image (each step on all ranks): node
   # particles over MFEM's discontinuous mixed cells (merged first), cell particles.
   foreach(case "steps;--mode;node" "image;--mode;node" "image;--mode;cell")

@@ -105,7 +105,8 @@ class Stability : public VulkanTest {
     out.image = scene->render(c.tf, c.camera, o);
     return out;
   }
-  static Outcome node(const Case& c) {
+  // Node particles, the TF read at each particle (the default) or at its node.
+  static Outcome node(const Case& c, bool tf_at_particle = true) {
     Outcome out;
     auto s = scalar(c);
     if (!s.ok()) return {s.status(), {}};
@@ -114,7 +115,9 @@ class Stability : public VulkanTest {
     auto r = vk::NodeRenderer::create(device(), *particles);
     if (!r.ok()) return {r.status(), {}};
     if (auto st = (*r)->set_transfer_function(core::tabulate(c.tf)); !st.ok()) return {st, {}};
-    out.image = (*r)->render(c.camera, options(c), &out.stats);
+    vk::RenderOptions o = options(c);
+    o.node_tf_at_particle = tf_at_particle;
+    out.image = (*r)->render(c.camera, o, &out.stats);
     return out;
   }
   static Outcome cell(const Case& c) {
@@ -259,7 +262,8 @@ TEST_F(Stability, CameraInsideTheVolume) {
   c.camera.target = {0.5, 0.45, 1.0};
   c.camera.up = {0.0, 1.0, 0.0};
   c.camera.fovy_degrees = 60.0;
-  expect_close(c, 26, 21);
+  // The one case where reading the TF at each particle loses (22.4 dB; at the node: 28.2 dB).
+  expect_close(c, 21, 21);
 }
 
 // Zoomed in 1000 times: a pixel is 1e-3 of a cell, particles are far above the radius cap.
@@ -280,9 +284,11 @@ TEST_F(Stability, ExtremeZoomOut) {
 // One tetrahedron and one hexahedron.
 TEST_F(Stability, OneCell) {
   // Node particles are one per node: a lone cell is their worst case (4 or 8 particles, each
-  // about as large as the cell, carry the whole field; docs/method.md §5.6), and they over-cover.
-  for (const auto& [kind, node_db, cell_db] : {std::tuple{core::BoxCells::hexahedra, kOverCovers, 21.0},
-                                               std::tuple{core::BoxCells::tetrahedra, kOverCovers, 27.0}}) {
+  // about as large as the cell, carry the whole field; docs/method.md §5.6). With the TF read at
+  // each particle they stay near the reference (19.2 and 26.2 dB); read at the node, they
+  // over-cover.
+  for (const auto& [kind, node_db, cell_db] : {std::tuple{core::BoxCells::hexahedra, 18.0, 21.0},
+                                               std::tuple{core::BoxCells::tetrahedra, 24.0, 27.0}}) {
     Case c;
     c.mesh = core::box_mesh({1, 1, 1}, glm::dvec3(0.0), glm::dvec3(1.0), kind);
     if (kind == core::BoxCells::tetrahedra) {
@@ -292,6 +298,9 @@ TEST_F(Stability, OneCell) {
     }
     c.finish([](glm::dvec3 p) { return p.x; });
     expect_close(c, node_db, cell_db);
+    const Outcome at_node = node(c, false);
+    ASSERT_TRUE(at_node.image.ok()) << at_node.image.status().message;
+    EXPECT_GE(mean_alpha(*at_node.image), 1.3 * mean_alpha(*reference(c).image)) << "the TF read at the node over-covers";
   }
 }
 

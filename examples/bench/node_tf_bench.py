@@ -9,11 +9,12 @@ and post.vtk (tetrahedra); TFs over the field's range (--range data): a ramp (vi
 one (opacity per dt up to 0.9 over most of the range) and one of three narrow peaks. 256 x 256,
 L = 1, dual density. Per scene and TF: the reference integral once (pbvr reference), then both
 ways at R = 16, 64, 256, each image's PSNR against it (pbvr compare) and its projection time
-(pbvr render --report). One run each (the PSNR is the measured quantity; the times are a guide).
+(pbvr render --report): the median of 3 runs (the same seed: the same image each time).
 Standard library only.
 """
 import json
 import os
+import statistics
 import subprocess
 import sys
 import tempfile
@@ -71,14 +72,17 @@ def main():
                     for r in REPETITIONS:
                         image = os.path.join(work, f"{scene}_{tf_name}_{tf_at}_{r}.exr")
                         report = image + ".json"
-                        run([pbvr, "render"] + common + ["--mode", "node", "--tf-at", tf_at, "--repetitions", str(r),
-                                                         "--seed", "1", "--report", report, "-o", image])
-                        with open(report) as f:
-                            rendered = json.load(f)["renders"][0]
+                        times = []
+                        for _ in range(3):
+                            run([pbvr, "render"] + common + ["--mode", "node", "--tf-at", tf_at, "--repetitions", str(r),
+                                                             "--seed", "1", "--report", report, "-o", image, "--force"])
+                            with open(report) as f:
+                                rendered = json.load(f)["renders"][0]
+                            times.append(rendered["projection_s"])
                         compared = json.loads(run([pbvr, "compare", image, reference, "--json"]))
                         row = {"scene": scene, "tf": tf_name, "tf_at": tf_at, "repetitions": r,
                                "psnr_db": compared["psnr"], "rmse": compared["rmse"],
-                               "projection_s": rendered["projection_s"],
+                               "projection_s": statistics.median(times), "projection_runs_s": times,
                                "particles_drawn": rendered["particles_drawn"]}
                         print(json.dumps(row), flush=True)
                         rows.append(row)

@@ -633,6 +633,7 @@ vk::RenderOptions Adaptor::render_options() const {
   r.seed = options_.seed;
   r.dt = dt_;
   r.background = options_.background;
+  r.node_tf_at_particle = options_.node_tf_at_particle;
   r.time_budget_s = options_.time_budget_s;
   ranks_->attach(r, options_.height);
   return r;

@@ -253,6 +253,10 @@ core::Result<insitu::Options> adaptor_options(const pbvr_options* in) {
   o.time_budget_s = c.time_budget_s;
   if (c.dt != 0.0) o.dt = c.dt;
   o.background = vec(c.background);
+  if (c.node_tf_at_node != 0 && c.node_tf_at_node != 1) {
+    return error(Code::invalid_argument, cat("options.node_tf_at_node ", c.node_tf_at_node, " is neither 0 nor 1"));
+  }
+  o.node_tf_at_particle = c.node_tf_at_node == 0;
   if (c.steering_interval_s < 0.0) o.steering_interval_s.reset();
   else if (c.steering_interval_s > 0.0) o.steering_interval_s = c.steering_interval_s;
   return o;

@@ -45,6 +45,7 @@ struct Options {
   double time_budget_s = 0.0;
   std::optional<double> dt;
   glm::dvec3 background{0.0};
+  bool node_tf_at_particle = true;  // where node particles read the TF (core::ParticleSettings)
   // Watcher period; nothing: no watcher thread.
   std::optional<double> steering_interval_s = 1.0;
   // Tests only: called at the start of each phase of a step; a failing Status fails the step

@@ -45,7 +45,7 @@ module pbvr
 
   ! sizeof() of the C structs (ABI version 2); the abi test compares them with C and c_sizeof.
   integer(c_int32_t), parameter :: PBVR_ARRAY_SIZE = 40, PBVR_FIELD_SIZE = 384, PBVR_MESH_SIZE = 448, &
-                                   PBVR_STATE_SIZE = 32, PBVR_OPTIONS_SIZE = 288
+                                   PBVR_STATE_SIZE = 32, PBVR_OPTIONS_SIZE = 296
 
   type, bind(c) :: pbvr_array
     type(c_ptr) :: data = c_null_ptr
@@ -128,6 +128,8 @@ module pbvr
     ! ABI version 2: set both with pbvr_use_communicator_handle (or pbvr_mpi's pbvr_use_communicator)
     integer(c_int32_t) :: use_communicator = 0
     integer(c_int32_t) :: communicator = 0
+    integer(c_int32_t) :: node_tf_at_node = 0   ! 1: node particles read the TF at their node's scalar
+    integer(c_int32_t) :: reserved2 = 0
   end type pbvr_options
 
   interface

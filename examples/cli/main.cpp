@@ -33,7 +33,8 @@ commands:
                                      particle-based volume rendering on Vulkan; several --tf give
                                      one image per TF (OUT_0, OUT_1, ...), the TF-change path
   replay SERIES.pvd [--field NAME] [--tf TF.json|PRESET] [--range lo,hi|data] [camera, --size, --dt,
-            --background as for reference] [--mode node|cell] [cell mode options as for render]
+            --background as for reference] [--mode node|cell] [--tf-at particle|node]
+            [cell mode options as for render]
             [--repetitions R] [--subpixel L] [--seed S]
             [--steps a:b:c] [--exr] [--device SEL] [--distribute steps|image] -o DIR [--force]
                                      re-render a time series through the in-situ adaptor: images,

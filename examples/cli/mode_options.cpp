@@ -11,7 +11,7 @@ constexpr const char* kCellOnly[] = {"sampler", "radius", "radius-pixels", "max-
 }  // namespace
 
 std::vector<OptionSpec> mode_option_specs() {
-  std::vector<OptionSpec> specs = {{"mode", true}};
+  std::vector<OptionSpec> specs = {{"mode", true}, {"tf-at", true}};
   for (const char* name : kCellOnly) specs.push_back({name, true});
   return specs;
 }
@@ -24,6 +24,10 @@ core::Result<ModeChoice> mode_options(const Args& args, std::initializer_list<co
   for (const char* name : node_only) {
     if (choice.cell && args.has(name)) return error(Code::invalid_argument, cat("--", name, " applies to --mode node only"));
   }
+  if (choice.cell && args.has("tf-at")) return error(Code::invalid_argument, "--tf-at applies to --mode node only");
+  const std::string tf_at = args.get("tf-at").value_or("particle");
+  if (tf_at != "particle" && tf_at != "node") return error(Code::invalid_argument, cat("--tf-at: '", tf_at, "' is neither particle nor node"));
+  choice.node_tf_at_particle = tf_at == "particle";
   for (const char* name : kCellOnly) {
     if (!choice.cell && args.has(name)) return error(Code::invalid_argument, cat("--", name, " applies to --mode cell only"));
   }

@@ -136,7 +136,7 @@ core::Status check_report_path(const std::filesystem::path& report, const SceneO
 core::Result<RenderRequest> parse_request(std::span<char* const> argv, const insitu::Ranks& ranks) {
   std::vector<OptionSpec> specs = scene_option_specs();
   for (const char* flag : {"shading"}) specs.push_back({flag, false});
-  for (const char* value : {"repetitions", "subpixel", "density", "tf-at", "seed", "report", "radius-cap", "line-radius", "line-radius-px",
+  for (const char* value : {"repetitions", "subpixel", "density", "seed", "report", "radius-cap", "line-radius", "line-radius-px",
                             "merge-nodes", "device", "auto"}) {
     specs.push_back({value, true});
   }
@@ -145,7 +145,7 @@ core::Result<RenderRequest> parse_request(std::span<char* const> argv, const ins
   PBVR_ASSIGN_OR_RETURN(r.args, parse_args(argv, specs, "render"));
   PBVR_ASSIGN_OR_RETURN(r.scene, scene_options(r.args));
   if (auto report = r.args.get("report")) PBVR_TRY(check_report_path(*report, r.scene));
-  PBVR_ASSIGN_OR_RETURN(r.choice, mode_options(r.args, {"density", "tf-at", "shading", "radius-cap", "line-radius", "line-radius-px", "merge-nodes"}));
+  PBVR_ASSIGN_OR_RETURN(r.choice, mode_options(r.args, {"density", "shading", "radius-cap", "line-radius", "line-radius-px", "merge-nodes"}));
   PBVR_ASSIGN_OR_RETURN(r.auto_target, auto_error(r.args));
   // The batches' stopping rule would need the ranks to agree after every batch.
   if (r.auto_target && ranks.size() > 1) {
@@ -165,11 +165,7 @@ core::Result<RenderRequest> parse_request(std::span<char* const> argv, const ins
   PBVR_ASSIGN_OR_RETURN(r.render, render_options(r.args));
   if (r.auto_target && !r.args.has("subpixel")) r.render.subpixel_level = core::auto_subpixel_level(cell_mode);
   r.render.shading = r.args.has("shading");
-  const std::string tf_at = r.args.get("tf-at").value_or("particle");
-  if (tf_at != "particle" && tf_at != "node") {
-    return core::error(core::Code::invalid_argument, core::cat("--tf-at: '", tf_at, "' is neither particle nor node"));
-  }
-  r.render.node_tf_at_particle = tf_at == "particle";
+  r.render.node_tf_at_particle = r.choice.node_tf_at_particle;
   r.render.background = r.scene.background;
   return r;
 }

@@ -80,6 +80,7 @@ core::Result<insitu::Options> replay_options(const Args& args, const SceneOption
   PBVR_ASSIGN_OR_RETURN(const ModeChoice choice, mode_options(args, {}));
   o.mode = choice.cell ? insitu::Mode::cell : insitu::Mode::node;
   o.cells = choice.cells;
+  o.node_tf_at_particle = choice.node_tf_at_particle;
   if (scene.tf_specs.size() > 1) return error(Code::invalid_argument, "replay takes one --tf (edit the file to steer)");
   if (!scene.tf_specs.empty()) o.tf = scene.tf_specs.front();
   o.output_dir = scene.output;

@@ -109,6 +109,8 @@ TEST(CliErrors, RenderModeOptions) {
   expect_one_line_failure(run_command(base + " --sampler metropolis"), "--sampler applies to --mode cell only");
   expect_one_line_failure(run_command(base + " --mode cell --density claim"), "--density applies to --mode node only");
   expect_one_line_failure(run_command(base + " --mode cell --shading"), "--shading applies to --mode node only");
+  expect_one_line_failure(run_command(base + " --tf-at cell"), "--tf-at: 'cell' is neither particle nor node");
+  expect_one_line_failure(run_command(base + " --mode cell --tf-at node"), "--tf-at applies to --mode node only");
   expect_one_line_failure(run_command(base + " --mode cell --radius 0.1 --radius-pixels 2"), "--radius and --radius-pixels exclude each other");
   expect_one_line_failure(run_command(base + " --mode cell --sampler gibbs"), "--sampler: 'gibbs' is not uniform, metropolis or rejection");
   expect_one_line_failure(run_command(base + " --auto 0"), "--auto: '0' is neither an RMSE (0.005) nor a PSNR (46dB)");

@@ -74,7 +74,8 @@ const std::map<std::string, long long>& c_values() {
       PBVR_C_OFFSET(pbvr_options, sampler), PBVR_C_OFFSET(pbvr_options, reserved),
       PBVR_C_OFFSET(pbvr_options, cell_radius), PBVR_C_OFFSET(pbvr_options, cell_radius_pixels),
       PBVR_C_OFFSET(pbvr_options, max_particles), PBVR_C_OFFSET(pbvr_options, use_communicator),
-      PBVR_C_OFFSET(pbvr_options, communicator)};
+      PBVR_C_OFFSET(pbvr_options, communicator), PBVR_C_OFFSET(pbvr_options, node_tf_at_node),
+      PBVR_C_OFFSET(pbvr_options, reserved2)};
   return values;
 }
 
@@ -146,7 +147,7 @@ TEST(Abi, StructLayoutsArePinned) {
   EXPECT_EQ(offsetof(pbvr_state, time), 16u);
   EXPECT_EQ(offsetof(pbvr_state, solver_step_s), 24u);
 
-  EXPECT_EQ(sizeof(pbvr_options), 288u);
+  EXPECT_EQ(sizeof(pbvr_options), 296u);
   EXPECT_EQ(offsetof(pbvr_options, mode), 4u);
   EXPECT_EQ(offsetof(pbvr_options, output_dir), 8u);
   EXPECT_EQ(offsetof(pbvr_options, file_template), 16u);
@@ -181,6 +182,8 @@ TEST(Abi, StructLayoutsArePinned) {
   EXPECT_EQ(offsetof(pbvr_options, max_particles), 272u);
   EXPECT_EQ(offsetof(pbvr_options, use_communicator), 280u);  // ABI version 2
   EXPECT_EQ(offsetof(pbvr_options, communicator), 284u);
+  EXPECT_EQ(offsetof(pbvr_options, node_tf_at_node), 288u);
+  EXPECT_EQ(offsetof(pbvr_options, reserved2), 292u);
 }
 
 TEST(Abi, C99SeesTheSameStructs) {

@@ -198,11 +198,36 @@ TEST(CApi, StructSizeDecidesWhatIsRead) {
   EXPECT_EQ(pbvr_finalize(h), PBVR_OK);
 }
 
-TEST(CApi, UseCommunicatorIsAFlag) {
+// node_tf_at_node reaches the renderer: the same step, read at the nodes, is another image.
+TEST(CApi, NodeTfAtNodeChangesTheImage) {
+  TempDir dir;
+  std::string images[2];
+  for (const int at_node : {0, 1}) {
+    const std::string out = (dir / ("at_node" + std::to_string(at_node))).string();
+    pbvr_options o = small_options(out);
+    o.outputs = PBVR_OUTPUT_EXR;
+    o.node_tf_at_node = at_node;
+    pbvr::Adaptor adaptor(o);
+    ASSERT_EQ(adaptor.status(), PBVR_OK) << adaptor.last_error();
+    Solver solver;
+    pbvr::Mesh mesh = solver.mesh();
+    ASSERT_EQ(adaptor.execute(mesh, 0, 0.0), PBVR_OK) << adaptor.last_error();
+    images[at_node] = pbvr::test::read_text(std::filesystem::path(out) / "pbvr.cdb/image/pbvr_000000.exr");
+  }
+  EXPECT_FALSE(images[0].empty());
+  EXPECT_NE(images[0], images[1]);
+}
+
+TEST(CApi, UseCommunicatorAndNodeTfAtNodeAreFlags) {
   TempDir dir;
   pbvr_options o = small_options((dir / "flag").string());
-  o.use_communicator = 2;
   pbvr_handle* h = nullptr;
+  o.node_tf_at_node = 3;
+  EXPECT_EQ(pbvr_initialize(&o, &h), PBVR_INVALID_ARGUMENT);
+  EXPECT_NE(std::string(pbvr_last_error(h)).find("options.node_tf_at_node 3 is neither 0 nor 1"), std::string::npos) << pbvr_last_error(h);
+  EXPECT_EQ(pbvr_finalize(h), PBVR_OK);
+  o.node_tf_at_node = 0;
+  o.use_communicator = 2;
   EXPECT_EQ(pbvr_initialize(&o, &h), PBVR_INVALID_ARGUMENT);
   EXPECT_NE(std::string(pbvr_last_error(h)).find("options.use_communicator 2 is neither 0 nor 1"), std::string::npos) << pbvr_last_error(h);
   EXPECT_EQ(pbvr_finalize(h), PBVR_OK);

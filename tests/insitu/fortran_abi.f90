@@ -122,6 +122,8 @@ program fortran_abi
   call put("offsetof(pbvr_options, max_particles)", offset(c_loc(o), c_loc(o%max_particles)))
   call put("offsetof(pbvr_options, use_communicator)", offset(c_loc(o), c_loc(o%use_communicator)))
   call put("offsetof(pbvr_options, communicator)", offset(c_loc(o), c_loc(o%communicator)))
+  call put("offsetof(pbvr_options, node_tf_at_node)", offset(c_loc(o), c_loc(o%node_tf_at_node)))
+  call put("offsetof(pbvr_options, reserved2)", offset(c_loc(o), c_loc(o%reserved2)))
 
 contains
 

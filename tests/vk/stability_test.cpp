@@ -173,7 +173,7 @@ class Stability : public VulkanTest {
 };
 
 // The baseline the other cases are read against.
-TEST_F(Stability, SmoothBlob) { expect_close(box_case(10), 35, 38); }
+TEST_F(Stability, SmoothBlob) { expect_close(box_case(10), 38, 38); }
 
 // alpha -> 1 over most of the volume: particles opaque, the clamp at 1 - 1e-4 in the radius.
 TEST_F(Stability, OpacityNearOne) {
@@ -244,7 +244,7 @@ TEST_F(Stability, StronglyGradedMesh) {
   const std::vector<double> v = core::cell_measures(c.mesh.view());
   const auto [lo, hi] = std::minmax_element(v.begin(), v.end());
   ASSERT_GT(*hi / *lo, 1e5);
-  expect_close(c, 26, 37);
+  expect_close(c, 35, 37);
 }
 
 // Zero-volume cells (four nodes of one face) and slivers (a node 1e-9 above a face) added to
@@ -271,7 +271,7 @@ TEST_F(Stability, SliversAndZeroVolumeCells) {
   }
   c.mesh.points = core::DataArray::from(points, 3);
   c.finish(blob);
-  expect_close(c, 35, 38);
+  expect_close(c, 38, 38);
 }
 
 // Every other cell in mirrored node order: |V| is used, so the image is that of the mesh as
@@ -283,7 +283,7 @@ TEST_F(Stability, InvertedCells) {
   }
   ASSERT_LT(core::cell_measures(c.mesh.view())[0], 0.0);
   EXPECT_LT(core::compare_rgb(*reference(c).image, *reference(upright).image)->max_abs, 1e-5);
-  expect_close(c, 35, 38);
+  expect_close(c, 38, 38);
 }
 
 // NaN and Inf scalars at a tenth of the nodes: node mode skips those nodes, cell mode the cells
@@ -294,7 +294,7 @@ TEST_F(Stability, NonFiniteScalars) {
   for (std::int64_t i = 0; i < c.mesh.node_count(); i += 10) {
     v[i] = i % 20 == 0 ? std::numeric_limits<double>::quiet_NaN() : std::numeric_limits<double>::infinity();
   }
-  expect_close(c, 31, 38);
+  expect_close(c, 33, 38);
 }
 
 // The eye at the blob's centre, looking along +z with a 60 degree view.
@@ -312,7 +312,7 @@ TEST_F(Stability, CameraInsideTheVolume) {
 TEST_F(Stability, ExtremeZoomIn) {
   Case c = box_case(10);
   c.camera.fovy_degrees /= 1000.0;
-  expect_close(c, 21, 21);
+  expect_close(c, 23, 21);
 }
 
 // Zoomed out: the blob covers a few pixels, and a cell particle of the default 1-pixel radius is
@@ -320,7 +320,7 @@ TEST_F(Stability, ExtremeZoomIn) {
 TEST_F(Stability, ExtremeZoomOut) {
   Case c = box_case(10);
   c.camera.eye = c.camera.target + (c.camera.eye - c.camera.target) * 30.0;
-  expect_close(c, 65, kOverCovers);
+  expect_close(c, 73, kOverCovers);
 }
 
 // One tetrahedron and one hexahedron.

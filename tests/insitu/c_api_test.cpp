@@ -43,6 +43,7 @@ struct Solver {
   }
 };
 
+// Options writing into `dir`, which must outlive them (output_dir points at its text).
 pbvr_options small_options(const std::string& dir) {
   pbvr_options o = PBVR_OPTIONS_INIT;
   o.output_dir = dir.c_str();
@@ -124,14 +125,16 @@ TEST(CApi, FinalizedHandleIsRefusedByEveryCall) {
 TEST(CApi, CellModeTakesItsOptionsAndTheNodeModeRefusesThem) {
   TempDir dir;
   {
-    pbvr_options o = small_options((dir / "node").string());
+    const std::string out = (dir / "node").string();
+    pbvr_options o = small_options(out);
     o.max_particles = 1000;
     pbvr::Adaptor adaptor(o);
     EXPECT_EQ(adaptor.status(), PBVR_INVALID_ARGUMENT);
     EXPECT_NE(adaptor.last_error().find("options.max_particles applies to mode cell"), std::string::npos) << adaptor.last_error();
   }
   {
-    pbvr_options o = small_options((dir / "sampler").string());
+    const std::string out = (dir / "sampler").string();
+    pbvr_options o = small_options(out);
     o.mode = PBVR_MODE_CELL;
     o.sampler = 7;
     pbvr::Adaptor adaptor(o);
@@ -220,7 +223,8 @@ TEST(CApi, NodeTfAtNodeChangesTheImage) {
 
 TEST(CApi, UseCommunicatorAndNodeTfAtNodeAreFlags) {
   TempDir dir;
-  pbvr_options o = small_options((dir / "flag").string());
+  const std::string out = (dir / "flag").string();  // outlives o, which points at it
+  pbvr_options o = small_options(out);
   pbvr_handle* h = nullptr;
   o.node_tf_at_node = 3;
   EXPECT_EQ(pbvr_initialize(&o, &h), PBVR_INVALID_ARGUMENT);

@@ -387,7 +387,7 @@ core::Status Adaptor::fix_run_settings(const core::MeshView& mesh, const core::S
   const bool has_values = scalar.nan_count < static_cast<std::int64_t>(scalar.values.size());
   // Minima of: the bounds' lo, -hi, the range's min, -max, -(longest edge's exponent).
   std::array<double, 9> lows = {kInf, kInf, kInf, kInf, kInf, kInf, has_values ? scalar.min : kInf, has_values ? -scalar.max : kInf,
-                                -static_cast<double>(core::longest_edge_exponent(mesh))};
+                                options_.dt ? kInf : -static_cast<double>(core::longest_edge_exponent(mesh))};
   if (!local.empty) {
     for (int a = 0; a < 3; ++a) {
       lows[a] = local.lo[a];

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <limits>
 
+#include "core/method.h"
+
 namespace pbvr::core {
 
 Status BatchStatistics::add(const Image& batch) {
@@ -48,6 +50,74 @@ double BatchStatistics::estimated_rmse() const {
   return values == 0 ? 0.0 : std::sqrt(total / static_cast<double>(values));
 }
 
+ExactProbe BatchStatistics::choose_probe_pixels(int count, std::uint32_t seed) const {
+  ExactProbe probe;
+  const std::size_t pixels = static_cast<std::size_t>(width_) * height_;
+  if (pixels == 0 || count <= 0) return probe;
+  // q_p = 1/2 (1 / N) + 1/2 (v_p / sum v), v_p the RGB mean of the batch variance.
+  std::vector<double> cumulative(pixels);
+  const double n = batches_;
+  double variance_sum = 0.0;
+  for (std::size_t p = 0; p < pixels; ++p) {
+    double v = 0.0;
+    for (int c = 0; c < 3 && batches_ > 1; ++c) {
+      const std::size_t at = p * 4 + c;
+      const double mean = sum_[at] / n;
+      v += std::max(0.0, (sum_squares_[at] - n * mean * mean) / (n - 1.0));
+    }
+    variance_sum += v;
+    cumulative[p] = v;
+  }
+  const double uniform_share = variance_sum > 0.0 ? 0.5 : 1.0;
+  double running = 0.0;
+  std::vector<double> q(pixels);
+  for (std::size_t p = 0; p < pixels; ++p) {
+    q[p] = uniform_share / static_cast<double>(pixels) + (variance_sum > 0.0 ? 0.5 * cumulative[p] / variance_sum : 0.0);
+    running += q[p];
+    cumulative[p] = running;
+  }
+  for (int k = 0; k < count; ++k) {
+    const double u = method::f64::uniform_open(method::f64::random_draw(seed, static_cast<std::uint32_t>(k))) * running;
+    const auto at = std::min<std::size_t>(static_cast<std::size_t>(std::upper_bound(cumulative.begin(), cumulative.end(), u) - cumulative.begin()),
+                                          pixels - 1);
+    probe.pixels.push_back(static_cast<std::int64_t>(at));
+    probe.weights.push_back(running / (static_cast<double>(pixels) * q[at]));
+  }
+  return probe;
+}
+
+Result<ProbeError> BatchStatistics::probe_error(const ExactProbe& probe) const {
+  if (probe.values.size() != probe.pixels.size() || probe.weights.size() != probe.pixels.size()) {
+    return error(Code::invalid_argument, "the probe's pixels, weights and values differ in number");
+  }
+  if (batches_ < 1) return error(Code::invalid_argument, "no batch to compare with the probe");
+  const std::int64_t total = static_cast<std::int64_t>(width_) * height_;
+  const double n = batches_;
+  double sum = 0.0, sum_squares = 0.0, noise = 0.0;
+  for (std::size_t k = 0; k < probe.pixels.size(); ++k) {
+    const std::int64_t p = probe.pixels[k];
+    if (p < 0 || p >= total) return error(Code::invalid_argument, cat("probe pixel ", p, " is outside the ", width_, "x", height_, " image"));
+    double square = 0.0;
+    const double w = probe.weights[k];
+    for (int c = 0; c < 3; ++c) {
+      const std::size_t at = static_cast<std::size_t>(p) * 4 + c;
+      const double mean = sum_[at] / n;
+      const double d = mean - probe.values[k][c];
+      square += w * d * d / 3.0;
+      if (batches_ > 1) noise += w * std::max(0.0, (sum_squares_[at] - n * mean * mean) / (n - 1.0)) / n / 3.0;
+    }
+    sum += square;
+    sum_squares += square * square;
+  }
+  ProbeError e;
+  const double k = static_cast<double>(probe.pixels.size());
+  if (k == 0) return e;
+  e.mse = sum / k;
+  e.noise_mse = noise / k;
+  e.mse_standard_error = k > 1 ? std::sqrt(std::max(0.0, (sum_squares / k - e.mse * e.mse) / (k - 1.0))) : e.mse;
+  return e;
+}
+
 int auto_subpixel_level(bool cell) { return cell ? 2 : 1; }
 
 AutoChoice auto_choice(double target_rmse) {
@@ -68,10 +138,29 @@ Result<ErrorOutcome> render_to_error(const std::function<Result<Image>(int, int)
     PBVR_TRY(stats.add(batch));
     out.repetitions += target.batch_repetitions;
     if (stats.batches() < 2) continue;
-    out.estimated_rmse = stats.estimated_rmse();
+    const double noise = stats.estimated_rmse();
+    double bias = 0.0, bias_low = 0.0;  // mean squares
+    if (target.probe != nullptr) {
+      if (target.probe->pixels.empty() && target.fill_probe) PBVR_TRY(target.fill_probe(stats, *target.probe));
+      PBVR_ASSIGN_OR_RETURN(const ProbeError e, stats.probe_error(*target.probe));
+      bias = e.bias_mse();
+      bias_low = bias - 2.0 * e.mse_standard_error;
+    }
+    out.noise_rmse = noise;
+    out.bias_rmse = std::sqrt(bias);
+    out.estimated_rmse = std::sqrt(noise * noise + bias);
     out.estimates.push_back(out.estimated_rmse);
-    if (stats.batches() >= target.min_batches && out.estimated_rmse <= target.rmse) {
+    if (stats.batches() < target.min_batches) continue;
+    if (out.estimated_rmse <= target.rmse) {
       out.reached = true;
+      break;
+    }
+    // Give up when the bias surely takes its share, or when even max_repetitions (the noise
+    // falling as 1/R in square) would leave the estimate above the target.
+    const double squared = target.rmse * target.rmse;
+    const double at_most = noise * noise * out.repetitions / target.max_repetitions;
+    if (target.probe != nullptr && (bias_low > kBiasShare * squared || bias + at_most > squared)) {
+      out.bias_limited = true;
       break;
     }
   }

@@ -1,18 +1,42 @@
 // Rendering to a requested error (pbvr render --auto): the repetitions of a particle image are
 // independent, so batches of them are independent images whose mean is the image of all the
-// repetitions, and the spread of the batch means estimates the noise of that mean — without a
-// reference. Only noise is seen: a method's bias (node particles' floor, docs/method.md §3) is not, so
-// the caller picks a method whose bias is below the target (render_to_error's `mode` choice is
-// the CLI's). Memory: two images of sums, whatever the repetition count.
+// repetitions, and the spread of the batch means estimates the noise of that mean. Noise is not
+// the whole error: a method's bias (node particles' floor, docs/method.md §3.4; cell particles'
+// blur by their radius, §4.1) does not fall with the repetitions. An ExactProbe, the exact integral
+// at a random subset of pixels, measures the whole error there: its mean square minus the noise
+// at those pixels estimates the bias. Memory: two images of sums, whatever the repetition count.
 #pragma once
 
+#include <cstdint>
 #include <functional>
 #include <vector>
+
+#include <glm/vec4.hpp>
 
 #include "core/image/image.h"
 #include "core/status.h"
 
 namespace pbvr::core {
+
+// The exact integral at k pixels drawn at random (with replacement) with probabilities q_p: the
+// mean of w_p e_p^2, w_p = 1 / (N q_p), is an unbiased estimate of the image's mean square error
+// e^2 over its N pixels, whatever q is. choose_probe_pixels draws half of the probability
+// uniformly and half in proportion to the pixels' batch variance, where the errors gather (edges,
+// half-covered pixels), so a few thousand rays measure the error to a few per cent.
+struct ExactProbe {
+  std::vector<std::int64_t> pixels;  // j * width + i
+  std::vector<double> weights;       // w_p
+  std::vector<glm::vec4> values;     // RGBA there (RGB compared)
+};
+
+// An image's error at a probe's pixels, over linear RGB.
+struct ProbeError {
+  double mse = 0.0;                 // mean square of (image - exact)
+  double mse_standard_error = 0.0;  // of that mean, from the spread of the pixels' squares
+  double noise_mse = 0.0;           // the part of mse the batch spread explains (noise)
+  // The bias's share: mse - noise_mse, at least 0.
+  double bias_mse() const { return mse > noise_mse ? mse - noise_mse : 0.0; }
+};
 
 // Running sums of equally sized batch images (linear RGB).
 class BatchStatistics {
@@ -25,6 +49,10 @@ class BatchStatistics {
   // sqrt(mean over pixels and channels of s^2 / n), s^2 the unbiased variance of the n batch
   // values. Infinity with fewer than 2 batches.
   double estimated_rmse() const;
+  // mean() against the probe's exact values, with the noise of mean() at those pixels.
+  Result<ProbeError> probe_error(const ExactProbe& probe) const;
+  // `count` pixels drawn as ExactProbe says (values left empty), the same for a seed; needs 2 batches.
+  ExactProbe choose_probe_pixels(int count, std::uint32_t seed) const;
 
  private:
   int batches_ = 0, width_ = 0, height_ = 0;
@@ -37,13 +65,24 @@ struct ErrorTarget {
   int batch_repetitions = 4;   // repetitions per batch
   int min_batches = 4;         // before the estimate is trusted (its relative spread ~ 1/sqrt(2 (n - 1) pixels))
   int max_repetitions = 4096;  // stop here even if the target is not reached
+  // Called after the second batch when `probe` has no pixels: fills its pixels (choose_probe_pixels)
+  // and exact values. With a probe the estimate is the noise plus the probe's bias, and the loop
+  // gives up early (bias_limited) once the bias alone, less two standard errors, takes more than
+  // kBiasShare of the target's square, or the bias plus the noise left at max_repetitions would
+  // exceed it: more repetitions cannot buy that back.
+  ExactProbe* probe = nullptr;
+  std::function<Status(const BatchStatistics&, ExactProbe&)> fill_probe;
 };
+inline constexpr double kBiasShare = 0.5;
 
 struct ErrorOutcome {
   Image image;
   int repetitions = 0;
   double estimated_rmse = 0.0;
   bool reached = false;
+  bool bias_limited = false;      // stopped because the bias alone exceeds the target's share
+  double noise_rmse = 0.0;        // the estimate's parts: the batch spread over the image ...
+  double bias_rmse = 0.0;         // ... and the probe's bias (0 without a probe)
   std::vector<double> estimates;  // after each batch from the second on
 };
 
@@ -62,7 +101,8 @@ AutoChoice auto_choice(double target_rmse);
 int auto_subpixel_level(bool cell);
 
 // Calls render(first_repetition, count) for batches of target.batch_repetitions until the
-// estimated RMSE reaches target.rmse (after at least min_batches) or max_repetitions are done.
+// estimated RMSE reaches target.rmse (after at least min_batches), the probe shows the bias
+// limits it, or max_repetitions are done.
 Result<ErrorOutcome> render_to_error(const std::function<Result<Image>(int first_repetition, int count)>& render,
                                      const ErrorTarget& target);
 

@@ -21,6 +21,8 @@ using glm::mix;
 using glm::normalize;
 using std::abs;
 using std::ceil;
+using std::cos;
+using std::exp;
 using std::floor;
 using std::max;
 using std::min;

@@ -353,10 +353,45 @@ class ReferenceRay {
     const std::span<const dvec3> p(scene_.points_.data() + start, nodes_per_cell(type));
     const std::span<const double> values(scene_.values_.data() + start, nodes_per_cell(type));
     dvec3 pc = parametric_center(type);
-    integrate_piece(a, b, [&](double t) {
+    const auto scalar_at = [&](double t) {
       world_to_parametric(type, p, ray_.origin + t * ray_.direction, pc);
       return interpolate(type, pc, values);
-    });
+    };
+    // S is not linear along the ray here. An adaptive step that straddles a narrow TF feature
+    // sees none of it in any stage (the error estimate is then 0) and steps over it, so the piece
+    // is split, as in tetrahedra, where S crosses a TF control point: S sampled at
+    // kCrossingSamples + 1 points, each control point between two neighbours' values located by
+    // bisection. A feature that enters and leaves between two samples (narrower than 1 /
+    // kCrossingSamples of the piece in S's extent) can still be missed.
+    constexpr int kCrossingSamples = 16;
+    splits_.clear();
+    double t0 = a, s0 = scalar_at(a);
+    for (int k = 1; k <= kCrossingSamples; ++k) {
+      const double t1 = a + (b - a) * k / kCrossingSamples;
+      const double s1 = scalar_at(t1);
+      const double lo = std::min(s0, s1), hi = std::max(s0, s1);
+      for (auto it = std::upper_bound(breakpoints_.begin(), breakpoints_.end(), lo);
+           it != breakpoints_.end() && *it < hi; ++it) {
+        double l = t0, r = t1;
+        const bool rising = s1 > s0;
+        for (int i = 0; i < 60 && r - l > 1e-13 * diagonal_; ++i) {
+          const double m = 0.5 * (l + r);
+          ((scalar_at(m) < *it) == rising ? l : r) = m;
+        }
+        splits_.push_back(0.5 * (l + r));
+      }
+      t0 = t1;
+      s0 = s1;
+    }
+    std::sort(splits_.begin(), splits_.end());
+    double from = a;
+    for (double t : splits_) {
+      if (t > from && t < b) {
+        integrate_piece(from, t, scalar_at);
+        from = t;
+      }
+    }
+    integrate_piece(from, b, scalar_at);
   }
 
   const ReferenceScene& scene_;
@@ -373,50 +408,93 @@ class ReferenceRay {
   std::vector<double> splits_;
 };
 
-Result<Image> ReferenceScene::render(const TransferFunction& tf, const Camera& camera, const ReferenceOptions& options,
-                                     ReferenceStats* stats) const {
+namespace {
+
+// One pixel of the reference: its L x L rays averaged; RGBA and the expected depth of the first hit.
+struct ReferencePixel {
+  glm::dvec4 rgba{0.0};
+  float depth = std::numeric_limits<float>::infinity();
+};
+
+ReferencePixel integrate_pixel(ReferenceRay& integrator, const Camera& camera, const ReferenceOptions& options, int i, int j) {
+  const int level = options.subpixel_level;
+  const double samples = static_cast<double>(level) * level;
+  dvec3 rgb(0.0);
+  double coverage = 0.0, depth = 0.0;
+  for (int sj = 0; sj < level; ++sj) {
+    for (int si = 0; si < level; ++si) {
+      const Ray ray = camera.ray(Camera::sample_position(i, si, level), Camera::sample_position(j, sj, level));
+      const auto r = integrator.integrate(ray);
+      rgb += r.radiance + options.background * r.transmittance;
+      coverage += 1.0 - r.transmittance;
+      depth += r.depth_moment;
+    }
+  }
+  ReferencePixel p;
+  p.rgba = glm::dvec4(rgb / samples, coverage / samples);
+  if (coverage > 1e-12) p.depth = static_cast<float>(depth / coverage);
+  return p;
+}
+
+}  // namespace
+
+Status ReferenceScene::check(const Camera& camera, const ReferenceOptions& options) {
   PBVR_TRY(camera.validate());
   if (!(options.dt > 0.0) || !std::isfinite(options.dt)) return error(Code::invalid_argument, cat("dt must be positive, got ", options.dt));
   if (options.subpixel_level < 1 || options.subpixel_level > 16) {
     return error(Code::invalid_argument, cat("subpixel level must be in [1, 16], got ", options.subpixel_level));
   }
   if (!(options.tolerance > 0.0)) return error(Code::invalid_argument, cat("tolerance must be positive, got ", options.tolerance));
+  return Status::success();
+}
+
+Result<Image> ReferenceScene::render(const TransferFunction& tf, const Camera& camera, const ReferenceOptions& options,
+                                     ReferenceStats* stats) const {
+  PBVR_TRY(check(camera, options));
   const auto started = std::chrono::steady_clock::now();
   const std::vector<double> breakpoints = tf.breakpoints();
   Image image = Image::make(camera.width, camera.height, true);
-  const int level = options.subpixel_level;
-  const double samples = static_cast<double>(level) * level;
   std::atomic<std::int64_t> pieces{0}, steps{0};
   tbb::parallel_for(tbb::blocked_range<int>(0, camera.height), [&](const tbb::blocked_range<int>& rows) {
     ReferenceRay integrator(*this, tf, breakpoints, camera, options);
     for (int j = rows.begin(); j != rows.end(); ++j) {
       for (int i = 0; i < camera.width; ++i) {
-        dvec3 rgb(0.0);
-        double coverage = 0.0, depth = 0.0;
-        for (int sj = 0; sj < level; ++sj) {
-          for (int si = 0; si < level; ++si) {
-            const Ray ray = camera.ray(Camera::sample_position(i, si, level), Camera::sample_position(j, sj, level));
-            const auto r = integrator.integrate(ray);
-            rgb += r.radiance + options.background * r.transmittance;
-            coverage += 1.0 - r.transmittance;
-            depth += r.depth_moment;
-          }
-        }
-        image.set_pixel(i, j, glm::vec4(glm::dvec4(rgb / samples, coverage / samples)));
-        image.depth[image.index(i, j)] =
-            coverage > 1e-12 ? static_cast<float>(depth / coverage) : std::numeric_limits<float>::infinity();
+        const ReferencePixel p = integrate_pixel(integrator, camera, options, i, j);
+        image.set_pixel(i, j, glm::vec4(p.rgba));
+        image.depth[image.index(i, j)] = p.depth;
       }
     }
     pieces += integrator.pieces;
     steps += integrator.steps;
   });
   if (stats != nullptr) {
-    stats->rays = static_cast<std::int64_t>(camera.width) * camera.height * level * level;
+    stats->rays = static_cast<std::int64_t>(camera.width) * camera.height * options.subpixel_level * options.subpixel_level;
     stats->cell_intervals = pieces;
     stats->steps = steps;
     stats->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   }
   return image;
+}
+
+Result<std::vector<glm::vec4>> ReferenceScene::render_pixels(const TransferFunction& tf, const Camera& camera,
+                                                             const ReferenceOptions& options,
+                                                             std::span<const std::int64_t> pixels) const {
+  PBVR_TRY(check(camera, options));
+  const std::int64_t count = static_cast<std::int64_t>(camera.width) * camera.height;
+  for (const std::int64_t p : pixels) {
+    if (p < 0 || p >= count) return error(Code::invalid_argument, cat("pixel ", p, " is outside the ", camera.width, "x", camera.height, " image"));
+  }
+  const std::vector<double> breakpoints = tf.breakpoints();
+  std::vector<glm::vec4> out(pixels.size());
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, pixels.size()), [&](const tbb::blocked_range<std::size_t>& range) {
+    ReferenceRay integrator(*this, tf, breakpoints, camera, options);
+    for (std::size_t k = range.begin(); k != range.end(); ++k) {
+      const int i = static_cast<int>(pixels[k] % camera.width);
+      const int j = static_cast<int>(pixels[k] / camera.width);
+      out[k] = glm::vec4(integrate_pixel(integrator, camera, options, i, j).rgba);
+    }
+  });
+  return out;
 }
 
 }  // namespace pbvr::core

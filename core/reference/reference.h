@@ -25,10 +25,12 @@
 #pragma once
 
 #include <cstdint>
+#include <span>
 #include <string>
 #include <vector>
 
 #include <glm/vec3.hpp>
+#include <glm/vec4.hpp>
 
 #include "core/color/transfer_function.h"
 #include "core/image/camera.h"
@@ -59,12 +61,17 @@ class ReferenceScene {
 
   Result<Image> render(const TransferFunction& tf, const Camera& camera, const ReferenceOptions& options,
                        ReferenceStats* stats = nullptr) const;
+  // The same integral at the listed pixels only (index j * width + i): RGBA per pixel, in order.
+  // pbvr render --auto measures a particle image's error on a random subset of pixels with it.
+  Result<std::vector<glm::vec4>> render_pixels(const TransferFunction& tf, const Camera& camera, const ReferenceOptions& options,
+                                               std::span<const std::int64_t> pixels) const;
 
   std::int64_t cells() const { return static_cast<std::int64_t>(types_.size()); }
   const Bounds& bounds() const { return bounds_; }
 
  private:
   friend class ReferenceRay;
+  static Status check(const Camera& camera, const ReferenceOptions& options);
   struct Plane {
     glm::dvec3 normal;  // unit, outward
     double offset;      // inside: normal . x <= offset

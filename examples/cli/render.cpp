@@ -24,6 +24,7 @@
 #include "core/particles/cell_particles.h"
 #include "core/particles/convergence.h"
 #include "core/particles/node_particles.h"
+#include "core/reference/reference.h"
 #include "examples/cli/commands.h"
 #include "examples/cli/mode_options.h"
 #include "examples/cli/progress.h"
@@ -104,15 +105,49 @@ core::Result<std::optional<double>> auto_error(const Args& args) {
 }
 
 // What `pbvr render` is asked for, parsed and checked.
+// One configuration --auto may render with: a mode, L and (cell mode) the radius in pixels.
+struct AutoStep {
+  bool cell = false;
+  int subpixel_level = 1;
+  double radius_pixels = 1.0;
+  vk::Sampler sampler = vk::Sampler::metropolis;
+};
+
 struct RenderRequest {
   Args args;
   SceneOptions scene;
   ModeChoice choice;
   std::optional<double> auto_target;  // --auto as an RMSE
-  std::string mode;                   // "node" or "cell"
+  std::vector<AutoStep> auto_steps;   // --auto's candidates, in order (see auto_steps())
+  std::string mode;                   // "node" or "cell": the mode rendering now
   std::string density_name, merge;
   vk::RenderOptions render;
 };
+
+// --auto's candidates. Each is rendered until the estimate (noise plus the exact probe's bias)
+// reaches the target, or until the probe shows its bias alone takes the target
+// (core::render_to_error's bias_limited); then the next is tried. Without --mode: node particles
+// when core::auto_choice expects them to reach the target, then cell particles at the radius,
+// half and a quarter of it (their bias is the blur by their radius, docs/method.md §4.1); with
+// --mode node only node particles, with a world --radius only that radius. --subpixel fixes L.
+// Cell particles are placed by Metropolis unless --sampler says otherwise: uniform placement's
+// cell-constant density is a bias of its own (42 dB on narrow TF peaks, docs/accuracy.md).
+std::vector<AutoStep> auto_steps(const RenderRequest& r) {
+  std::vector<AutoStep> steps;
+  const auto level = [&](bool cell) { return r.args.has("subpixel") ? r.render.subpixel_level : core::auto_subpixel_level(cell); };
+  const bool node_first = r.args.has("mode") ? !r.choice.cell : !core::auto_choice(*r.auto_target).cell;
+  if (node_first) steps.push_back({false, level(false), 0.0});
+  if (r.args.has("mode") && !r.choice.cell) return steps;
+  const int radii = r.choice.cells.radius > 0.0 ? 1 : 3;
+  // The smaller radii at L = 1: L = 2 averages each pixel's area, itself a distance from the
+  // centre-ray integral (about 0.001 RMSE on bluntfin) that a smaller radius cannot remove.
+  for (int k = 0; k < radii; ++k) {
+    const int l = r.args.has("subpixel") || k == 0 ? level(true) : 1;
+    steps.push_back({true, l, r.choice.cells.radius_pixels / double(1 << k),
+                     r.args.has("sampler") ? r.choice.cells.sampler : vk::Sampler::metropolis});
+  }
+  return steps;
+}
 
 // --report is an output like the images: refused before any work when it exists (without
 // --force) or names the same file as one of them.
@@ -151,8 +186,10 @@ core::Result<RenderRequest> parse_request(std::span<char* const> argv, const ins
   if (r.auto_target && ranks.size() > 1) {
     return core::error(core::Code::unsupported, "--auto is not available in a distributed render (mpirun) yet");
   }
-  // --auto picks the mode (unless --mode) and L (unless --subpixel): core::auto_choice.
-  const bool cell_mode = r.auto_target && !r.args.has("mode") ? core::auto_choice(*r.auto_target).cell : r.choice.cell;
+  PBVR_ASSIGN_OR_RETURN(r.render, render_options(r.args));
+  // --auto picks the mode (unless --mode), L (unless --subpixel) and the cell radius.
+  if (r.auto_target) r.auto_steps = auto_steps(r);
+  const bool cell_mode = r.auto_target ? r.auto_steps.front().cell : r.choice.cell;
   r.mode = cell_mode ? "cell" : "node";
   r.density_name = r.args.get("density").value_or("dual");
   if (r.density_name != "claim" && r.density_name != "dual") {
@@ -162,8 +199,7 @@ core::Result<RenderRequest> parse_request(std::span<char* const> argv, const ins
   if (r.merge != "auto" && r.merge != "on" && r.merge != "off") {
     return core::error(core::Code::invalid_argument, core::cat("--merge-nodes: '", r.merge, "' is not auto, on or off"));
   }
-  PBVR_ASSIGN_OR_RETURN(r.render, render_options(r.args));
-  if (r.auto_target && !r.args.has("subpixel")) r.render.subpixel_level = core::auto_subpixel_level(cell_mode);
+  if (r.auto_target) r.render.subpixel_level = r.auto_steps.front().subpixel_level;
   r.render.shading = r.args.has("shading");
   r.render.node_tf_at_particle = r.choice.node_tf_at_particle;
   r.render.background = r.scene.background;
@@ -174,9 +210,12 @@ core::Result<RenderRequest> parse_request(std::span<char* const> argv, const ins
 struct Renderers {
   std::unique_ptr<vk::Device> device;
   core::Mesh mesh;
+  RankMesh local;  // this rank's share of `mesh` and its field
   std::unique_ptr<vk::NodeRenderer> node;
   std::unique_ptr<vk::CellRenderer> cell;
-  ModeRenderer mode;
+  ModeRenderer node_mode, cell_mode;  // each set up with its renderer
+  ModeRenderer* mode = nullptr;       // the one rendering now
+  std::optional<core::ReferenceScene> reference;  // --auto's exact probe
 };
 
 // Node particles need shared nodes: unless --merge-nodes off, coincident nodes are merged and the
@@ -197,19 +236,20 @@ core::Status merge_nodes(const RenderRequest& request, const Scene& scene, const
 }
 
 core::Status set_up_node_mode(RenderRequest& request, const Scene& scene, const RankMesh& local, Clock::time_point setup_started,
-                              Renderers& r, nlohmann::json& report) {
+                              Renderers& r, nlohmann::json& setup) {
   auto particles = core::build_node_particles(local.view(r.mesh), local.scalar,
                                               request.density_name == "claim" ? core::NodeVolume::claim : core::NodeVolume::dual,
                                               request.render.shading);
   if (!particles.ok()) return core::error(particles.status().code, core::cat(request.scene.input.string(), ": ", particles.status().message));
   if (local.part) PBVR_TRY(core::set_part_ownership(*particles, local.part->global_nodes, local.part->owned_nodes));
-  report["setup"]["particles_s"] = since(setup_started);
+  setup["particles_s"] = since(setup_started);
   const auto upload_started = Clock::now();
   PBVR_ASSIGN_OR_RETURN(r.node, vk::NodeRenderer::create(*r.device, *particles));
-  report["setup"]["mesh_upload_s"] = since(upload_started);
-  report["setup"]["nodes_without_particle"] = particles->without_particle - particles->not_owned;
-  r.mode.set_table = [&r](const core::TransferTable& t) { return r.node->set_transfer_function(t); };
-  r.mode.render = [&r, &scene, &request](nlohmann::json& row) -> core::Result<core::Image> {
+  setup["mesh_upload_s"] = since(upload_started);
+  setup["nodes_without_particle"] = particles->without_particle - particles->not_owned;
+  r.node_mode.set_table = [&r](const core::TransferTable& t) { return r.node->set_transfer_function(t); };
+  r.mode = &r.node_mode;
+  r.node_mode.render = [&r, &scene, &request](nlohmann::json& row) -> core::Result<core::Image> {
     vk::RenderStats stats;
     auto image = r.node->render(scene.camera, request.render, &stats);
     row.update(stats_json(stats));
@@ -220,20 +260,21 @@ core::Status set_up_node_mode(RenderRequest& request, const Scene& scene, const 
 }
 
 core::Status set_up_cell_mode(RenderRequest& request, const Scene& scene, const RankMesh& local, insitu::Ranks& ranks,
-                              Clock::time_point setup_started, Renderers& r, nlohmann::json& report) {
+                              Clock::time_point setup_started, Renderers& r, nlohmann::json& setup) {
   vk::CellSettings& cells = request.choice.cells;
   // The budget compares the whole mesh's expected particles with --max-particles.
   if (ranks.size() > 1) cells.sum_over_ranks = [&ranks](double value) { return ranks.sum(core::Status::success(), value); };
   auto particles = core::build_cell_particles(local.view(r.mesh), local.scalar);
   if (!particles.ok()) return core::error(particles.status().code, core::cat(request.scene.input.string(), ": ", particles.status().message));
   if (local.part) PBVR_TRY(core::set_part_keys(*particles, local.part->global_cells));
-  report["setup"]["particles_s"] = since(setup_started);
+  setup["particles_s"] = since(setup_started);
   const auto upload_started = Clock::now();
   PBVR_ASSIGN_OR_RETURN(r.cell, vk::CellRenderer::create(*r.device, *particles));
-  report["setup"]["mesh_upload_s"] = since(upload_started);
-  report["setup"]["cells_without_particles"] = particles->unusable_cells - particles->ghost_cells;
-  r.mode.set_table = [&r](const core::TransferTable& t) { return r.cell->set_transfer_function(t); };
-  r.mode.render = [&r, &scene, &request, &cells, &ranks](nlohmann::json& row) -> core::Result<core::Image> {
+  setup["mesh_upload_s"] = since(upload_started);
+  setup["cells_without_particles"] = particles->unusable_cells - particles->ghost_cells;
+  r.cell_mode.set_table = [&r](const core::TransferTable& t) { return r.cell->set_transfer_function(t); };
+  r.mode = &r.cell_mode;
+  r.cell_mode.render = [&r, &scene, &request, &cells, &ranks](nlohmann::json& row) -> core::Result<core::Image> {
     vk::CellRenderStats stats;
     auto image = r.cell->render(scene.camera, request.render, cells, &stats);
     row.update(stats_json(stats));
@@ -265,9 +306,30 @@ core::Status set_up(RenderRequest& request, Scene& scene, insitu::Ranks& ranks, 
   const auto setup_started = Clock::now();
   core::ScalarField scalar = std::move(scene.scalar);
   PBVR_TRY(merge_nodes(request, scene, ranks, r.mesh, scalar));
-  PBVR_ASSIGN_OR_RETURN(const RankMesh local, rank_mesh(r.mesh, std::move(scalar), ranks));
-  if (request.mode == "node") return set_up_node_mode(request, scene, local, setup_started, r, report);
-  return set_up_cell_mode(request, scene, local, ranks, setup_started, r, report);
+  PBVR_ASSIGN_OR_RETURN(r.local, rank_mesh(r.mesh, std::move(scalar), ranks));
+  if (request.auto_target) {
+    const auto reference_started = Clock::now();
+    PBVR_ASSIGN_OR_RETURN(r.reference, core::ReferenceScene::build(r.local.view(r.mesh), r.local.scalar));
+    report["setup"]["auto_reference_s"] = since(reference_started);
+  }
+  if (request.mode == "node") return set_up_node_mode(request, scene, r.local, setup_started, r, report["setup"]);
+  return set_up_cell_mode(request, scene, r.local, ranks, setup_started, r, report["setup"]);
+}
+
+// --auto's switch to a step: the mode's renderer (the cell one set up on first use, its set-up
+// times under setup.cell_mode), the TF's table uploaded to it, L and the radius.
+core::Status select_auto_step(RenderRequest& request, const Scene& scene, insitu::Ranks& ranks, Renderers& r,
+                              const core::TransferTable& table, const AutoStep& step, nlohmann::json& report) {
+  if (step.cell && !r.cell) PBVR_TRY(set_up_cell_mode(request, scene, r.local, ranks, Clock::now(), r, report["setup"]["cell_mode"]));
+  if (!step.cell && !r.node) return core::error(core::Code::internal, "--auto: node particles were not set up");
+  r.mode = step.cell ? &r.cell_mode : &r.node_mode;
+  request.mode = step.cell ? "cell" : "node";
+  if (step.cell) {
+    request.choice.cells.radius_pixels = step.radius_pixels;
+    request.choice.cells.sampler = step.sampler;
+  }
+  request.render.subpixel_level = step.subpixel_level;
+  return r.mode->set_table(table);
 }
 
 // Counters of the report summed over the ranks (each node or cell is drawn on one rank).
@@ -279,48 +341,122 @@ core::Status sum_counters(insitu::Ranks& ranks, nlohmann::json& object, std::ini
   return core::Status::success();
 }
 
-// One TF's image: its table uploaded, then R repetitions, or with --auto batches until the
-// spread of their means says the noise is below the target. Fills `row` and `repetitions`.
-core::Result<core::Image> render_tf(RenderRequest& request, const core::TransferFunction& tf, ModeRenderer& mode,
-                                    insitu::Ranks& ranks, nlohmann::json& row, int& repetitions) {
-  const auto tf_started = Clock::now();
-  const core::TransferTable table = core::tabulate(tf);
-  ranks.reset_stats();
-  // A failed table upload still takes part in the render's collectives, through the hook.
-  const core::Status uploaded = mode.set_table(table);
-  row["upload_s"] = since(tf_started);
-  core::Result<core::Image> image = core::error(core::Code::internal, "not rendered");
+// --auto on one TF: each step of request.auto_steps rendered in batches until one reaches the target; a
+// step whose bias takes the target gives way to the next. The last step's image is returned. The
+// error is measured against the exact probe: the reference integral at kAutoProbePixels pixels.
+constexpr int kAutoProbePixels = 4096;
+
+core::Result<core::Image> render_to_target(RenderRequest& request, const Scene& scene, const core::TransferFunction& tf,
+                                           const core::TransferTable& table, insitu::Ranks& ranks, Renderers& r,
+                                           nlohmann::json& report, nlohmann::json& row, int& repetitions) {
   vk::RenderOptions& render = request.render;
-  repetitions = render.repetitions;
-  if (request.auto_target) {
-    PBVR_TRY(uploaded);
-    core::ErrorTarget target;
-    target.rmse = *request.auto_target;
-    target.max_repetitions = request.args.has("repetitions") ? render.repetitions : kAutoMaxRepetitions;
-    const auto started = Clock::now();
+  const vk::RenderOptions requested = render;
+  core::ErrorTarget target;
+  target.rmse = *request.auto_target;
+  target.max_repetitions = request.args.has("repetitions") ? render.repetitions : kAutoMaxRepetitions;
+  // Each step draws its probe's pixels from its own batch variance. The exact values are the
+  // integral along each pixel's centre ray, what `pbvr reference` renders at L = 1, whatever L the
+  // step renders with: the error asked for is the distance to that image.
+  core::ExactProbe probe;
+  target.probe = &probe;
+  double probe_s = 0.0;
+  target.fill_probe = [&](const core::BatchStatistics& stats, core::ExactProbe& p) -> core::Status {
+    const auto probe_started = Clock::now();
+    p = stats.choose_probe_pixels(kAutoProbePixels, render.seed ^ 0x6a09e667u);
+    const core::ReferenceOptions exact{.dt = render.dt, .background = glm::dvec3(render.background), .subpixel_level = 1};
+    PBVR_ASSIGN_OR_RETURN(p.values, r.reference->render_pixels(tf, scene.camera, exact, p.pixels));
+    probe_s += since(probe_started);
+    return core::Status::success();
+  };
+  nlohmann::json attempts = nlohmann::json::array();
+  std::optional<core::ErrorOutcome> outcome, best;  // the last step's, the lowest estimate's
+  std::size_t best_step = 0;
+  const auto started = Clock::now();
+  for (std::size_t k = 0; k < request.auto_steps.size(); ++k) {
+    const AutoStep& step = request.auto_steps[k];
+    PBVR_TRY(select_auto_step(request, scene, ranks, r, table, step, report));
+    probe = core::ExactProbe{};
+    const auto step_started = Clock::now();
     const vk::RenderOptions batch = render;
-    auto outcome = core::render_to_error(
+    auto rendered = core::render_to_error(
         [&](int first, int count) {
           render.first_repetition = first;
           render.repetitions = count;
-          return mode.render(row);
+          return r.mode->render(row);
         },
         target);
     render = batch;
-    PBVR_TRY(outcome.status());
-    repetitions = outcome->repetitions;
-    row["auto"] = {{"target_rmse", target.rmse}, {"mode", request.mode}, {"repetitions", outcome->repetitions},
-                   {"estimated_rmse", outcome->estimated_rmse}, {"reached", outcome->reached}, {"seconds", since(started)}};
-    row["repetitions"] = outcome->repetitions;
-    if (!outcome->reached) {
-      std::cerr << "pbvr: --auto " << target.rmse << ": estimated RMSE " << outcome->estimated_rmse << " after "
-                << outcome->repetitions << " repetitions (raise --repetitions)\n";
+    PBVR_TRY(rendered.status());
+    outcome = std::move(*rendered);
+    nlohmann::json attempt = {{"mode", request.mode},
+                              {"subpixel", step.subpixel_level},
+                              {"repetitions", outcome->repetitions},
+                              {"estimated_rmse", outcome->estimated_rmse},
+                              {"noise_rmse", outcome->noise_rmse},
+                              {"bias_rmse", outcome->bias_rmse},
+                              {"reached", outcome->reached},
+                              {"bias_limited", outcome->bias_limited},
+                              {"seconds", since(step_started)}};
+    if (step.cell) {
+      attempt["radius_pixels"] = step.radius_pixels;
+      attempt["sampler"] = step.sampler == vk::Sampler::uniform ? "uniform" : step.sampler == vk::Sampler::metropolis ? "metropolis" : "rejection";
     }
-    image = std::move(outcome->image);
-  } else {
-    image = ranks.gather(uploaded.ok() ? mode.render(row) : core::Result<core::Image>(uploaded));
+    attempts.push_back(attempt);
+    if (!best || outcome->estimated_rmse < best->estimated_rmse) {
+      best = outcome;
+      best_step = k;
+    }
+    if (!outcome->bias_limited || k + 1 == request.auto_steps.size()) break;
+    if (ranks.root()) {
+      std::cerr << "pbvr: --auto " << target.rmse << ": the " << request.mode << " mode's bias (about " << outcome->bias_rmse
+                << " RMSE) takes the target; trying " << (request.auto_steps[k + 1].cell ? "cell particles" : "node particles")
+                << (request.auto_steps[k + 1].cell ? core::cat(" of radius ", request.auto_steps[k + 1].radius_pixels, " pixels") : "")
+                << "\n";
+    }
   }
-  return image;
+  // A target no step reached: the image of the lowest estimate.
+  if (!outcome->reached) outcome = std::move(best);
+  render = requested;
+  repetitions = outcome->repetitions;
+  const nlohmann::json& chosen = attempts[outcome->reached ? attempts.size() - 1 : best_step];
+  row["auto"] = {{"target_rmse", target.rmse},
+                 {"mode", chosen["mode"]},
+                 {"chosen_attempt", outcome->reached ? attempts.size() - 1 : best_step},
+                 {"repetitions", outcome->repetitions},
+                 {"estimated_rmse", outcome->estimated_rmse},
+                 {"noise_rmse", outcome->noise_rmse},
+                 {"bias_rmse", outcome->bias_rmse},
+                 {"reached", outcome->reached},
+                 {"estimate", core::cat("the batch spread (noise) plus the bias measured against the exact integral at ",
+                                        probe.pixels.size(), " pixels drawn by their batch variance along the pixels' centre rays")},
+                 {"probe_pixels", probe.pixels.size()},
+                 {"probe_s", probe_s},
+                 {"attempts", attempts},
+                 {"seconds", since(started)}};
+  row["repetitions"] = outcome->repetitions;
+  row["subpixel"] = chosen["subpixel"];
+  if (!outcome->reached && ranks.root()) {
+    std::cerr << "pbvr: --auto " << target.rmse << ": estimated RMSE " << outcome->estimated_rmse << " (noise "
+              << outcome->noise_rmse << ", bias " << outcome->bias_rmse << ") after " << outcome->repetitions << " repetitions"
+              << (outcome->bias_limited ? " (the bias limits it: a smaller --radius-pixels or the cell mode)\n" : " (raise --repetitions)\n");
+  }
+  return std::move(outcome->image);
+}
+
+// One TF's image: its table uploaded, then R repetitions, or with --auto render_to_target. Fills
+// `row` and `repetitions`.
+core::Result<core::Image> render_tf(RenderRequest& request, const Scene& scene, const core::TransferFunction& tf,
+                                    insitu::Ranks& ranks, Renderers& r, nlohmann::json& report, nlohmann::json& row,
+                                    int& repetitions) {
+  const auto tf_started = Clock::now();
+  const core::TransferTable table = core::tabulate(tf);
+  ranks.reset_stats();
+  repetitions = request.render.repetitions;
+  if (request.auto_target) return render_to_target(request, scene, tf, table, ranks, r, report, row, repetitions);
+  // A failed table upload still takes part in the render's collectives, through the hook.
+  const core::Status uploaded = r.mode->set_table(table);
+  row["upload_s"] = since(tf_started);
+  return ranks.gather(uploaded.ok() ? r.mode->render(row) : core::Result<core::Image>(uploaded));
 }
 
 // One TF's output: counters summed over the ranks, the image written (by rank 0) to the k-th
@@ -406,7 +542,7 @@ int run_render(std::span<char* const> argv) {
     nlohmann::json row = {{"transfer_function", scene->tfs[k].name}};
     int repetitions = 0;
     progress.begin(core::cat("rendering ", scene->tfs[k].name));
-    const auto image = render_tf(*request, scene->tfs[k], renderers.mode, ranks, row, repetitions);
+    const auto image = render_tf(*request, *scene, scene->tfs[k], ranks, renderers, report, row, repetitions);
     progress.end();
     if (!image.ok()) return fail(image.status().message);
     if (auto s = write_tf_output(*request, *scene, k, *image, repetitions, ranks, row, report); !s.ok()) return fail(s.message);

@@ -357,18 +357,44 @@ PBVR_SHARED CellCount count_cell(CellParticleRecord rec) {
   return result;
 }
 
-// The number of particles of a cell in one repetition: N_E = (integral of sigma) / (pi r^2)
-// rounded randomly (floor, plus one with the probability of the fraction), drawn afresh in every
-// repetition so the expected count is exact in each; at most params.max_per_cell. `key` names the
-// cell's random stream (its index, or its global id in a distributed run).
+// The number of particles of a cell in one repetition: Poisson with mean N_E = (integral of sigma)
+// / (pi r^2) (docs/method.md §4.2), drawn afresh in every repetition; at most params.max_per_cell.
+// A Poisson count makes the cell's particles a Poisson process, so a ray that meets each of them
+// with probability q keeps E[(1 - q)^N] = exp(-N_E q), the transmittance of §2.1; a count fixed
+// near N_E would give (1 - q)^N_E, too opaque wherever a particle's tube is a sizeable part of
+// its cell. Below kPoissonInversion by inversion of one uniform; above, the normal law of the
+// same mean and variance, rounded (its transmittance differs from Poisson's by N_E q^3 / 6).
+// `key` names the cell's random stream (its index, or its global id in a distributed run); the
+// count uses draws 0 and 1 of hash_u32(draw 0), apart from the particles' streams (draws 1...).
+PBVR_CONST pbvr_real kPoissonInversion = pbvr_real(64.0);
+
+PBVR_SHARED uint poisson_count(pbvr_real mean, uint stream, uint cap) {
+  pbvr_real u = uniform_open(random_draw(stream, 0u));
+  if (mean < kPoissonInversion) {
+    pbvr_real p = exp(-mean);
+    pbvr_real cdf = p;
+    uint n = 0u;
+    // The cdf reaches u within mean + 12 sqrt(mean) + 24 terms unless float rounding holds it
+    // just below a u near 1; the bound stops the search there.
+    uint last = min(cap, uint(mean + pbvr_real(12.0) * sqrt(mean) + pbvr_real(24.0)));
+    while (u > cdf && n < last) {
+      n += 1u;
+      p *= mean / pbvr_real(n);
+      cdf += p;
+    }
+    return n;
+  }
+  pbvr_real v = uniform_open(random_draw(stream, 1u));
+  pbvr_real z = sqrt(pbvr_real(-2.0) * log(u)) * cos(pbvr_real(2.0) * kPi * v);
+  pbvr_real n = floor(mean + sqrt(mean) * z + pbvr_real(0.5));
+  return n < pbvr_real(cap) ? uint(max(n, pbvr_real(0.0))) : cap;
+}
+
 PBVR_SHARED uint cell_particle_count(CellCount count, uint key, uint repetition) {
   pbvr_real expected = expected_cell_particles(count.sigma_volume, params.cell_radius);
-  pbvr_real cap = pbvr_real(params.max_per_cell);
-  if (!(expected < cap)) return params.max_per_cell;
-  pbvr_real whole = floor(expected);
-  uint n = uint(whole);
-  if (uniform_open(random_draw(random_stream(key, repetition, params.seed), 0u)) < expected - whole) n += 1u;
-  return n;
+  if (!(expected < pbvr_real(params.max_per_cell))) return params.max_per_cell;
+  uint stream = hash_u32(random_draw(random_stream(key, repetition, params.seed), 0u));
+  return poisson_count(expected, stream, params.max_per_cell);
 }
 
 struct CellParticle {

@@ -188,28 +188,39 @@ TEST(CellSampling, CountIsTheIntegralOfSigma) {
   }
 }
 
-// Randomised rounding: the expected count is exact in every repetition (floor + Bernoulli of
-// the fraction), and it is drawn afresh per repetition.
-TEST(CellSampling, RandomisedRoundingIsUnbiased) {
+// Poisson counts: in every repetition a cell's count is Poisson with the expected count as mean
+// (mean, variance and P(0) = e^-mean; above 64 the rounded normal law: mean and variance), drawn
+// afresh per repetition, so a ray meeting each particle with probability q keeps the transmittance
+// exp(-mean q) (checked for q = 0.8, where a fixed count would give (1 - q)^mean).
+TEST(CellSampling, CountsArePoisson) {
   const Case c = cases()[1];
   CellSetup s(c, 0);
   const CellKernel k(s.mesh, s.table.entries, s.params);
-  gpu::CellCount count = k.count(0);
-  const double expected = 2.37;
-  count.sigma_volume = static_cast<float>(expected * M_PI * s.params.cell_radius * s.params.cell_radius);
-  double total = 0;
-  int changes = 0;
-  std::uint32_t previous = 0;
-  const int reps = 100000;
-  for (int r = 0; r < reps; ++r) {
-    const std::uint32_t n = k.particles(count, 0, static_cast<std::uint32_t>(r));
-    EXPECT_TRUE(n == 2 || n == 3);
-    if (r > 0 && n != previous) ++changes;
-    previous = n;
-    total += n;
+  for (const double expected : {0.3, 2.37, 20.0, 150.0}) {
+    gpu::CellCount count = k.count(0);
+    count.sigma_volume = static_cast<float>(expected * M_PI * s.params.cell_radius * s.params.cell_radius);
+    double total = 0, squares = 0, empty = 0, kept = 0;
+    int changes = 0;
+    std::uint32_t previous = 0;
+    const int reps = 100000;
+    for (int r = 0; r < reps; ++r) {
+      const std::uint32_t n = k.particles(count, 0, static_cast<std::uint32_t>(r));
+      if (r > 0 && n != previous) ++changes;
+      previous = n;
+      total += n;
+      squares += double(n) * n;
+      empty += n == 0;
+      kept += std::pow(0.2, double(n));
+    }
+    const double mean = total / reps, variance = squares / reps - mean * mean;
+    EXPECT_NEAR(mean, expected, 4.5 * std::sqrt(expected / reps)) << expected;
+    EXPECT_NEAR(variance, expected, 0.03 * expected) << expected;
+    if (expected < 64) {
+      EXPECT_NEAR(empty / reps, std::exp(-expected), 4.5 * std::sqrt(std::exp(-expected) / reps) + 1e-4) << expected;
+      EXPECT_NEAR(kept / reps, std::exp(-0.8 * expected), 0.02 * std::exp(-0.8 * expected) + 1e-4) << expected;
+    }
+    EXPECT_GT(changes, reps / 4) << expected;  // not frozen across repetitions (KVS's mistake)
   }
-  EXPECT_NEAR(total / reps, expected, 4.5 * std::sqrt(0.37 * 0.63 / reps));
-  EXPECT_GT(changes, reps / 4);  // not frozen across repetitions (KVS's mistake)
 }
 
 TEST(CellSampling, JacobianBoundHolds) {

@@ -303,6 +303,34 @@ TEST(Reference, TrilinearScalarInHexahedron) {
   }
 }
 
+// A narrow opacity peak inside a hexahedron: S = x y z, alpha a triangle of height 0.6 over
+// S in [0.48, 0.52] (0 elsewhere). Along the vertical ray at (x, y) with k = x y, S = k z crosses
+// the peak over z in [0.48, 0.52] / k, a few per cent of the cell: an adaptive step over the
+// whole cell sees none of it (every stage lands outside), so the pieces are split where S crosses
+// the control points. tau = (1 / (k dt)) integral over the peak of -ln(1 - alpha(s)) ds, which
+// for a triangle rising from 0 to h over width w is w ((1 - h) ln(1 - h) / h + 1) / dt per side.
+TEST(Reference, NarrowPeakInsideAHexahedron) {
+  const Mesh m = test::single_cell(CellType::hexahedron,
+                                   {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, {0, 0, 1}, {1, 0, 1}, {1, 1, 1}, {0, 1, 1}});
+  const double dt = 0.3, h = 0.6, w = 0.02;
+  TransferFunction tf;
+  tf.colors = {{0.0, {1, 1, 1}}, {1.0, {1, 1, 1}}};
+  tf.opacity = {{0.0, 0.0, 0.5, 0.0}, {0.5 - w, 0.0, 0.5, 0.0}, {0.5, h, 0.5, 0.0}, {0.5 + w, 0.0, 0.5, 0.0}, {1.0, 0.0, 0.5, 0.0}};
+  const Camera cam = looking_down(0.0, 1.0, 0.0, 1.0, 5.0, 8);
+  const Image img = render(m, node_function(m, [](const dvec3& p) { return p.x * p.y * p.z; }), tf, cam, dt);
+  int crossed = 0;
+  for (int j = 0; j < 8; ++j) {
+    for (int i = 0; i < 8; ++i) {
+      const double x = (i + 0.5) / 8, y = 1 - (j + 0.5) / 8, k = x * y;
+      const double tau = k >= 0.5 + w ? 2.0 * w * ((1 - h) * std::log(1 - h) / h + 1) / (k * dt) : -1.0;
+      if (tau < 0) continue;  // the peak lies partly or wholly above the cell's top for this ray
+      ++crossed;
+      EXPECT_NEAR(img.pixel(i, j).a, 1 - std::exp(-tau), kTol) << i << "," << j;
+    }
+  }
+  EXPECT_EQ(crossed, 10);
+}
+
 // MFEM's mixed mesh (hexahedra, wedges, pyramids, tetrahedra) of the box [0,2] x [0,1] x [0,1]
 // with a constant scalar: every vertical ray crosses exactly 1, so no cell interface may leave
 // a gap or count twice.

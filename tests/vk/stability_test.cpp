@@ -152,7 +152,8 @@ class Stability : public VulkanTest {
       ASSERT_TRUE(finite(*out.image)) << name;
       const double psnr = core::compare_rgb(*out.image, *ref.image)->psnr;
       std::cout << "[ stability ] " << ::testing::UnitTest::GetInstance()->current_test_info()->name() << " " << name
-                << ": " << psnr << " dB (an empty image: " << empty << " dB)\n";
+                << ": " << psnr << " dB (an empty image: " << empty << " dB; mean opacity "
+                << mean_alpha(*out.image) / mean_alpha(*ref.image) << " x the reference's)\n";
       const double bound = std::string(name) == "node" ? node_db : cell_db;
       if (bound == kOverCovers) {
         EXPECT_GE(mean_alpha(*out.image), 1.3 * mean_alpha(*ref.image)) << name;

@@ -153,16 +153,16 @@ Result<ErrorOutcome> render_to_error(const std::function<Result<Image>(int, int)
     if (stats.batches() < target.min_batches) continue;
     if (out.estimated_rmse <= target.rmse) {
       out.reached = true;
+      out.bias_limited = false;
       break;
     }
     // Give up when the bias surely takes its share, or when even max_repetitions (the noise
     // falling as 1/R in square) would leave the estimate above the target.
     const double squared = target.rmse * target.rmse;
     const double at_most = noise * noise * out.repetitions / target.max_repetitions;
-    if (target.probe != nullptr && (bias_low > kBiasShare * squared || bias + at_most > squared)) {
-      out.bias_limited = true;
-      break;
-    }
+    out.bias_limited = target.probe != nullptr && (bias_low > kBiasShare * squared || bias + at_most > squared);
+    // The last resort goes on while the noise is the larger part.
+    if (out.bias_limited && (target.give_up_on_bias || noise * noise <= bias)) break;
   }
   out.image = stats.mean();
   return out;

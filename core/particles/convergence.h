@@ -72,6 +72,7 @@ struct ErrorTarget {
   // exceed it: more repetitions cannot buy that back.
   ExactProbe* probe = nullptr;
   std::function<Status(const BatchStatistics&, ExactProbe&)> fill_probe;
+  bool give_up_on_bias = true;  // false (the last resort): go on while the noise exceeds the bias
 };
 inline constexpr double kBiasShare = 0.5;
 

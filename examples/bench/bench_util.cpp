@@ -65,6 +65,33 @@ nlohmann::json machine() {
   return {{"cpu", cpu}, {"hardware_threads", std::thread::hardware_concurrency()}};
 }
 
+core::TransferFunction opaque_tf(core::TransferFunction base) {
+  base.opacity = {{0.0, 0.0}, {0.2, 0.85}, {1.0, 0.85}};
+  return base;
+}
+
+core::TransferFunction peaks_tf(core::TransferFunction base) {
+  base.opacity = {{0.0, 0.0}};
+  for (const double at : {0.3, 0.55, 0.8}) {
+    base.opacity.push_back({at - 0.01, 0.0});
+    base.opacity.push_back({at, 0.6});
+    base.opacity.push_back({at + 0.01, 0.0});
+  }
+  base.opacity.push_back({1.0, 0.0});
+  return base;
+}
+
+core::TransferFunction oscillating_tf() {
+  core::TransferFunction tf;
+  tf.name = "256 points";
+  for (int k = 0; k < 256; ++k) {
+    const double s = k / 255.0;
+    tf.colors.push_back({s, glm::dvec3(0.5 + 0.5 * std::sin(20.0 * s), s, 1.0 - s)});
+    tf.opacity.push_back({s, 0.3 * (0.5 + 0.5 * std::sin(31.0 * s)) * s});
+  }
+  return tf;
+}
+
 core::Mesh benchmark_box(int n, core::BoxCells kind) {
   core::Mesh m = core::box_mesh({n, n, n}, {-1, -1, -1}, {1, 1, 1}, kind);
   std::vector<double> blob(m.node_count());

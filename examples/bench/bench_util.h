@@ -13,6 +13,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "core/color/transfer_function.h"
 #include "core/mesh/generate.h"
 #include "core/mesh/mesh.h"
 #include "core/status.h"
@@ -37,6 +38,14 @@ nlohmann::json machine();
 // [-1, 1]^3, with the smooth node field "blob" (a sum of two Gaussians, in [0, 1]).
 // With BoxCells::hexahedra, the n^3 hexahedra themselves.
 core::Mesh benchmark_box(int cells_per_side = 40, core::BoxCells kind = core::BoxCells::tetrahedra);
+
+// The TFs of the scenes where the methods fail (docs/accuracy.md), over [0, 1] (rescale them to
+// the data), shared by the stability suite and pbvr_bench_sweep: `base` with its opacity replaced
+// by 0.85 per dt from 0.2 of the range on (opaque), or by three peaks of 0.6, 2 % of the range wide
+// each (peaks); and a 256-point TF whose colour and opacity oscillate (as KVS's TFs are tabulated).
+core::TransferFunction opaque_tf(core::TransferFunction base);
+core::TransferFunction peaks_tf(core::TransferFunction base);
+core::TransferFunction oscillating_tf();
 
 // A benchmark's command line: [OUT] [--force] [--quick] (OUT: what it writes, "-" for stdout
 // unless the benchmark needs a file). An unknown option prints the usage and gives nothing.

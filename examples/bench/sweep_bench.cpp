@@ -2,10 +2,12 @@
 // Metropolis) at R = 1 ... 256 and L = 1 ... 3 on bluntfin, the 384,000-tet box and a mixed-cell
 // MFEM step, 512 x 512: the time per image (a TF set and a render, so cell particles' count pass
 // is in it; the particles' setup is not) and its RMSE / PSNR against the reference integrator.
-// Then --auto (core/particles/convergence.h) at four targets per scene: what it chose, its time, its
-// estimate and the true error. Writes CSV rows (one per image) and a JSON report; the chart is
-// docs/bench/plot_sweep.py.
-//   pbvr_bench_sweep OUT_PREFIX [--force] [--quick] [--auto-only]   (OUT_PREFIX.csv, OUT_PREFIX.json)
+// Writes CSV rows (one per image) and a JSON report; the chart is docs/bench/plot_sweep.py.
+// (pbvr render --auto is measured through the CLI itself: examples/bench/auto_bench.py.)
+//   pbvr_bench_sweep OUT_PREFIX [--force] [--quick] [--opaque | --peaks | --tf256 | --dt20]
+// The TF is viridis over the field's range (a ramp) or one of the harder ones of the stability
+// suite (bench_util.h): --opaque, --peaks, --tf256, or the ramp with --dt20 (dt a twentieth of the
+// mean edge). The harder ones run at L = 1 only.
 // Times: the median of up to 3 runs after a warm-up per mode and scene; a configuration whose
 // first run takes over 2 s is run once more only (the sweep stays under ~20 minutes on 2 cores).
 #include <chrono>
@@ -19,7 +21,6 @@
 #include "core/io/writers.h"
 #include "core/mesh/merge.h"
 #include "core/particles/cell_particles.h"
-#include "core/particles/convergence.h"
 #include "core/particles/node_particles.h"
 #include "core/reference/reference.h"
 #include "examples/bench/bench_util.h"
@@ -46,7 +47,13 @@ struct Scene {
   double dt = 0.0;
 };
 
-Scene load(const std::string& name, core::Mesh mesh, const std::string& field, int pixels) {
+// The sweep's TF: the ramp or one of bench_util's harder ones (and dt / 20).
+struct TfChoice {
+  std::string name = "ramp";
+  double dt_factor = 1.0;
+};
+
+Scene load(const std::string& name, core::Mesh mesh, const std::string& field, int pixels, const TfChoice& choice) {
   Scene s;
   s.name = name;
   if (auto merged = must(core::merge_if_coincident(mesh.view(), core::default_merge_tolerance(mesh.view())), "merge")) {
@@ -54,40 +61,49 @@ Scene load(const std::string& name, core::Mesh mesh, const std::string& field, i
   }
   s.mesh = std::move(mesh);
   s.scalar = must(core::select_scalar(s.mesh.view(), {field, core::FieldSelector::kMagnitude}), "field");
-  s.tf = core::builtin_preset("viridis")->rescaled(s.scalar.min, s.scalar.max);
+  const core::TransferFunction ramp = *core::builtin_preset("viridis");
+  const core::TransferFunction tf = choice.name == "opaque" ? bench::opaque_tf(ramp)
+                                    : choice.name == "peaks"  ? bench::peaks_tf(ramp)
+                                    : choice.name == "tf256"  ? bench::oscillating_tf()
+                                                              : ramp;
+  s.tf = tf.rescaled(s.scalar.min, s.scalar.max);
   s.camera = core::default_camera(core::bounds(s.mesh.view()), pixels, pixels);
-  s.dt = core::mean_edge_length(s.mesh.view());
+  s.dt = core::mean_edge_length(s.mesh.view()) * choice.dt_factor;
   return s;
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  const auto args = bench::parse_args(argc, argv, "pbvr_bench_sweep OUT_PREFIX [--force] [--quick] [--auto-only]", {"--auto-only"});
+  const char* usage = "pbvr_bench_sweep OUT_PREFIX [--force] [--quick] [--opaque | --peaks | --tf256 | --dt20]";
+  const auto args = bench::parse_args(argc, argv, usage, {"--opaque", "--peaks", "--tf256", "--dt20"});
   if (!args) return 2;
-  if (args->out == "-") {
-    std::cerr << "usage: pbvr_bench_sweep OUT_PREFIX [--force] [--quick]\n";
+  if (args->out == "-" || args->flags.size() > 1) {
+    std::cerr << "usage: " << usage << "\n";
     return 2;
   }
   const std::string& prefix = args->out;
   const bool quick = args->quick, force = args->force;
-  // --auto-only: only the --auto part (the sweep takes ~25 minutes); writes OUT_PREFIX.json only.
-  const bool auto_only = args->flags.count("--auto-only") != 0;
+  TfChoice choice;
+  if (!args->flags.empty()) choice.name = args->flags.begin()->substr(2);
+  if (choice.name == "dt20") choice.dt_factor = 1.0 / 20.0;
+  const bool harder = choice.name != "ramp";
   const int pixels = quick ? 128 : 512;
   const std::vector<int> reps = quick ? std::vector<int>{1, 4} : std::vector<int>{1, 4, 16, 64, 256};
-  const std::vector<int> levels = quick ? std::vector<int>{1, 2} : std::vector<int>{1, 2, 3};
+  const std::vector<int> levels = quick || harder ? std::vector<int>{1} : std::vector<int>{1, 2, 3};
   auto device = must(vk::create_device({}), "device");
 
   std::vector<Scene> scenes;
   scenes.push_back(load("bluntfin", must(core::io::read_mesh(std::string(PBVR_DATA_DIR) + "/vtk/bluntfin_tets.vtu"), "bluntfin").mesh,
-                        "Density", pixels));
-  scenes.push_back(load("box384k", bench::benchmark_box(), "blob", pixels));
+                        "Density", pixels, choice));
+  scenes.push_back(load("box384k", bench::benchmark_box(), "blob", pixels, choice));
   {
     auto series = must(core::io::read_series(std::string(PBVR_DATA_DIR) + "/mfem/fichera16/heat.pvd"), "fichera16");
-    scenes.push_back(load("fichera16_step4", must(core::io::read_series_step(series, 4), "fichera16 step").mesh, "T", pixels));
+    scenes.push_back(load("fichera16_step4", must(core::io::read_series_step(series, 4), "fichera16 step").mesh, "T", pixels, choice));
   }
 
   nlohmann::json report = {{"benchmark", "speed against accuracy: modes x R x L"},
+                           {"tf", choice.name},
                            {"machine", bench::machine()},
                            {"device", device->info.name},
                            {"size", pixels}};
@@ -128,7 +144,6 @@ int main(int argc, char** argv) {
     }
 
     for (const auto& [mode, render] : modes) {
-      if (auto_only) break;
       vk::RenderOptions o;
       o.dt = scene.dt;
       o.repetitions = 1;
@@ -154,37 +169,9 @@ int main(int argc, char** argv) {
       }
     }
 
-    // --auto at four targets: the CLI's choice (core::auto_choice), batches of 4.
-    for (const double target_rmse : {0.02, 0.01, 0.005, 0.0025}) {
-      const core::AutoChoice choice = core::auto_choice(target_rmse);
-      const auto& [mode, render] = modes[choice.cell ? 2 : 1];
-      core::ErrorTarget target;
-      target.rmse = target_rmse;
-      target.max_repetitions = 1024;
-      const auto started = Clock::now();
-      const auto outcome = must(core::render_to_error(
-                                    [&, &render = render](int first, int count) {
-                                      vk::RenderOptions o;
-                                      o.dt = scene.dt;
-                                      o.first_repetition = first;
-                                      o.repetitions = count;
-                                      o.subpixel_level = choice.subpixel_level;
-                                      return render(o);
-                                    },
-                                    target),
-                                "auto");
-      const double seconds = since(started);
-      const double true_rmse = must(core::compare_rgb(outcome.image, reference), "compare").rmse;
-      std::cerr << "  --auto " << target_rmse << ": " << mode << ", L=" << choice.subpixel_level << ", R=" << outcome.repetitions << ", " << seconds << " s, estimate "
-                << outcome.estimated_rmse << ", true " << true_rmse << "\n";
-      scene_report["auto"].push_back({{"target_rmse", target_rmse}, {"mode", mode}, {"L", choice.subpixel_level},
-                                      {"repetitions", outcome.repetitions},
-                                      {"seconds", seconds}, {"estimated_rmse", outcome.estimated_rmse}, {"true_rmse", true_rmse},
-                                      {"reached", outcome.reached}});
-    }
     report["scenes"].push_back(scene_report);
   }
-  if (auto s = auto_only ? core::Status::success() : core::io::write_file_atomically(prefix + ".csv", csv, force); !s.ok()) {
+  if (auto s = core::io::write_file_atomically(prefix + ".csv", csv, force); !s.ok()) {
     std::cerr << "pbvr_bench_sweep: " << s.message << "\n";
     return 1;
   }

@@ -377,6 +377,7 @@ core::Result<core::Image> render_to_target(RenderRequest& request, const Scene& 
     PBVR_TRY(select_auto_step(request, scene, ranks, r, table, step, report));
     probe = core::ExactProbe{};
     const auto step_started = Clock::now();
+    target.give_up_on_bias = k + 1 < request.auto_steps.size();
     const vk::RenderOptions batch = render;
     auto rendered = core::render_to_error(
         [&](int first, int count) {
@@ -438,7 +439,7 @@ core::Result<core::Image> render_to_target(RenderRequest& request, const Scene& 
   if (!outcome->reached && ranks.root()) {
     std::cerr << "pbvr: --auto " << target.rmse << ": estimated RMSE " << outcome->estimated_rmse << " (noise "
               << outcome->noise_rmse << ", bias " << outcome->bias_rmse << ") after " << outcome->repetitions << " repetitions"
-              << (outcome->bias_limited ? " (the bias limits it: a smaller --radius-pixels or the cell mode)\n" : " (raise --repetitions)\n");
+              << (outcome->bias_limited ? " (the bias limits it: a smaller --radius-pixels, or --mode cell)\n" : " (raise --repetitions)\n");
   }
   return std::move(outcome->image);
 }

@@ -402,7 +402,11 @@ TEST_F(AdaptorTest, CellModeRendersStepsAndSteersWithTheNodePreview) {
   auto fresh_image = core::read_exr(fresh_options.output_dir / "pbvr.cdb/image/pbvr_000001.exr");
   ASSERT_TRUE(updated_image.ok() && fresh_image.ok());
   EXPECT_EQ(core::compare_rgb(*updated_image, *fresh_image)->max_abs, 0.0);
-  EXPECT_GT(updated_image->rgba[4 * (24 * 48 + 24) + 3], 0.0f);  // the box covers the centre
+  double centre = 0.0;  // the box covers the centre: the mean opacity of its 9 x 9 pixels
+  for (int j = 20; j < 29; ++j) {
+    for (int i = 20; i < 29; ++i) centre += updated_image->pixel(i, j).a / 81.0;
+  }
+  EXPECT_GT(centre, 0.05);
 
   write_atomically(tf, preset("after", 0.9));
   ASSERT_TRUE(a->run_watcher_check(std::chrono::seconds(60)));

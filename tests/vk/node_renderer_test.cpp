@@ -334,22 +334,38 @@ TEST_F(NodeRenderer, BatchesAverageToTheImageAndEstimateItsNoise) {
   EXPECT_NEAR(out->estimated_rmse / noise, 1.0, 0.3) << "R = " << out->repetitions;
 }
 
-// pbvr render --auto: node particles at L = 1 for a loose target, cell particles at L = 2 for a
-// tight one, each stopping once its noise estimate reaches the target (the report says what it
-// chose).
-TEST_F(NodeRenderer, CliAutoChoosesTheModeAndStopsAtTheTarget) {
+// pbvr render --auto against the truth (pbvr reference) on a scene where the node mode's bias
+// (about 0.10 here) and that of 1-pixel cell particles (0.04) exceed the target: each gives way to
+// the next step, the report lists the attempts, and the image it keeps is within 1.25 times the
+// target. A target below every step's bias is not reached: the command says so, and its estimate
+// is within 25 % of the true error.
+TEST_F(NodeRenderer, CliAutoMeetsTheTargetAgainstTheReference) {
   test::TempDir dir;
-  const std::string base = std::string(PBVR_CLI) + " render " + test::data_file("vtk/tetraMesh.vtk").string() + " --size 64x64 -o " +
-                           (dir / "auto.exr").string() + " --force --report " + (dir / "report.json").string();
-  for (const auto& [target, mode] : {std::pair{"0.02", "node"}, std::pair{"44dB", "cell"}}) {
-    const auto run = test::run_command(base + " --auto " + target);
+  const std::string mesh = test::data_file("vtk/tetraMesh.vtk").string();
+  const auto ref = test::run_command(std::string(PBVR_CLI) + " reference " + mesh + " --size 64x64 -o " + (dir / "ref.exr").string());
+  ASSERT_EQ(ref.status, 0) << ref.err;
+  const std::string base = std::string(PBVR_CLI) + " render " + mesh + " --size 64x64 -o " + (dir / "auto.exr").string() +
+                           " --force --report " + (dir / "report.json").string();
+  for (const double target : {0.02, 0.005}) {
+    const auto run = test::run_command(base + " --auto " + std::to_string(target));
     ASSERT_EQ(run.status, 0) << run.err;
     const auto report = nlohmann::json::parse(test::read_text(dir / "report.json"));
     const auto& a = report["renders"][0]["auto"];
-    EXPECT_EQ(a["mode"], mode);
-    EXPECT_TRUE(a["reached"].get<bool>());
+    const double truth = core::compare_rgb(*core::read_exr(dir / "auto.exr"), *core::read_exr(dir / "ref.exr"))->rmse;
+    const auto& attempts = a["attempts"];
+    ASSERT_GE(attempts.size(), 2u) << a.dump();
+    EXPECT_EQ(attempts[0]["mode"], target > 0.01 ? "node" : "cell");
+    EXPECT_TRUE(attempts[0]["bias_limited"].get<bool>());
+    EXPECT_EQ(a["mode"], "cell");
     EXPECT_GE(a["repetitions"].get<int>(), 16);
-    EXPECT_EQ(report["options"]["subpixel"], std::string(mode) == "cell" ? 2 : 1);  // core::auto_choice's L
+    EXPECT_NEAR(a["estimated_rmse"].get<double>() / truth, 1.0, 0.25) << a.dump();
+    if (target > 0.01) {
+      EXPECT_TRUE(a["reached"].get<bool>()) << a.dump();
+      EXPECT_LE(truth, 1.25 * target);
+    } else {
+      EXPECT_FALSE(a["reached"].get<bool>()) << a.dump();
+      EXPECT_NE(run.err.find("the bias limits it"), std::string::npos) << run.err;
+    }
   }
 }
 

@@ -18,6 +18,7 @@
 #include "core/mesh/generate.h"
 #include "core/particles/node_particles.h"
 #include "core/reference/reference.h"
+#include "examples/bench/bench_util.h"
 #include "tests/vk/vk_test_util.h"
 #include "vk/cell_renderer.h"
 #include "vk/node_renderer.h"
@@ -187,33 +188,21 @@ TEST_F(Stability, OpacityNearOne) {
 // stops being a Poisson process (docs/method.md §3.4).
 TEST_F(Stability, OpaqueTf) {
   Case c = box_case(10);
-  c.tf.opacity = {{0.0, 0.0}, {0.2, 0.85}, {1.0, 0.85}};
+  c.tf = bench::opaque_tf(c.tf);
   expect_close(c, 42, 42);  // measured 44.2 and 44.4 dB
 }
 
 // Three narrow peaks of opacity, 2 % of the range wide each: node values rarely hit them.
 TEST_F(Stability, NarrowTfPeaks) {
   Case c = box_case(10);
-  c.tf.opacity = {{0.0, 0.0}};
-  for (const double at : {0.3, 0.55, 0.8}) {
-    c.tf.opacity.push_back({at - 0.01, 0.0});
-    c.tf.opacity.push_back({at, 0.6});
-    c.tf.opacity.push_back({at + 0.01, 0.0});
-  }
-  c.tf.opacity.push_back({1.0, 0.0});
+  c.tf = bench::peaks_tf(c.tf);
   expect_close(c, 41, 40);  // measured 42.8 and 41.9 dB (the background alone: 39.7)
 }
 
 // A 256-point TF (as KVS's are): opacity and colour oscillating over the range.
 TEST_F(Stability, TfOf256Points) {
   Case c = box_case(10);
-  c.tf.colors.clear();
-  c.tf.opacity.clear();
-  for (int k = 0; k < 256; ++k) {
-    const double s = k / 255.0;
-    c.tf.colors.push_back({s, glm::dvec3(0.5 + 0.5 * std::sin(20.0 * s), s, 1.0 - s)});
-    c.tf.opacity.push_back({s, 0.3 * (0.5 + 0.5 * std::sin(31.0 * s)) * s});
-  }
+  c.tf = bench::oscillating_tf();
   expect_close(c, 30, 30);  // measured 32.4 and 32.3 dB
 }
 

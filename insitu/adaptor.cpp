@@ -593,8 +593,9 @@ core::Status Adaptor::setup_node_particles(core::MeshView geometry, const core::
 }
 
 core::Status Adaptor::apply_tf(const core::TransferFunction& tf) {
-  PBVR_ASSIGN_OR_RETURN(const core::TransferFunction fitted,
+  PBVR_ASSIGN_OR_RETURN(core::TransferFunction fitted,
                         core::fit_transfer_function(tf, tf_source_->builtin(), options_.range, first_range_, field_.to_string()));
+  fitted.convention = options_.colors;
   table_ = core::tabulate(fitted);
   tf_name_ = fitted.name;
   if (renderer_) PBVR_TRY(renderer_->set_transfer_function(table_));
@@ -652,7 +653,7 @@ core::Result<std::vector<std::filesystem::path>> Adaptor::write_images(const cor
   std::vector<std::filesystem::path> files;
   if (outputs_->png()) files.push_back(outputs_->image_path(name, ".png"));
   if (outputs_->exr()) files.push_back(outputs_->image_path(name, ".exr"));
-  for (const auto& f : files) PBVR_TRY(core::write_image(image, f, options_.overwrite));
+  for (const auto& f : files) PBVR_TRY(core::write_image(image, f, options_.overwrite, options_.colors));
   return files;
 }
 

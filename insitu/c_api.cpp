@@ -257,6 +257,10 @@ core::Result<insitu::Options> adaptor_options(const pbvr_options* in) {
     return error(Code::invalid_argument, cat("options.node_tf_at_node ", c.node_tf_at_node, " is neither 0 nor 1"));
   }
   o.node_tf_at_particle = c.node_tf_at_node == 0;
+  if (c.linear_colors != 0 && c.linear_colors != 1) {
+    return error(Code::invalid_argument, cat("options.linear_colors ", c.linear_colors, " is neither 0 nor 1"));
+  }
+  o.colors = c.linear_colors != 0 ? core::ColorConvention::linear : core::ColorConvention::preset;
   if (c.steering_interval_s < 0.0) o.steering_interval_s.reset();
   else if (c.steering_interval_s > 0.0) o.steering_interval_s = c.steering_interval_s;
   return o;

@@ -46,6 +46,9 @@ struct Options {
   std::optional<double> dt;
   glm::dvec3 background{0.0};
   bool node_tf_at_particle = true;  // where node particles read the TF (core::ParticleSettings)
+  // The TF's colours composited as given (ParaView's way) or in linear light (core/color/color.h);
+  // PNG output follows.
+  core::ColorConvention colors = core::ColorConvention::preset;
   // Watcher period; nothing: no watcher thread.
   std::optional<double> steering_interval_s = 1.0;
   // Tests only: called at the start of each phase of a step; a failing Status fails the step

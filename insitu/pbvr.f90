@@ -129,7 +129,7 @@ module pbvr
     integer(c_int32_t) :: use_communicator = 0
     integer(c_int32_t) :: communicator = 0
     integer(c_int32_t) :: node_tf_at_node = 0   ! 1: node particles read the TF at their node's scalar
-    integer(c_int32_t) :: reserved2 = 0
+    integer(c_int32_t) :: linear_colors = 0
   end type pbvr_options
 
   interface

@@ -19,8 +19,9 @@
  * than this library knows is accepted when the unknown bytes are zero (PBVR_UNSUPPORTED
  * otherwise). In every struct, 0 (or NULL) selects the documented default.
  *
- * Version 2 appended pbvr_options.use_communicator, .communicator and .node_tf_at_node and
- * pbvr_mesh.global_node_ids and .global_cell_ids; a version-1 struct_size is accepted (those fields are then 0).
+ * Version 2 appended pbvr_options.use_communicator, .communicator, .node_tf_at_node and
+ * .linear_colors (until 0.1.x the reserved field reserved2, 0) and pbvr_mesh.global_node_ids and
+ * .global_cell_ids; a version-1 struct_size is accepted (those fields are then 0).
  *
  * Ownership: every pointer passed in (arrays, strings, structs) is borrowed and read only during
  * the call; nothing is kept after it returns. Strings returned stay valid until the next call on
@@ -253,7 +254,10 @@ typedef struct pbvr_options {
   /* ABI version 2. Node particles (and the steering preview): 1 reads the TF at each node's own
    * scalar; 0 at each particle's, interpolated in its cell where it lands (docs/method.md §3.2). */
   int32_t node_tf_at_node;
-  int32_t reserved2;
+  /* ABI version 2 (was reserved, 0). 0: a preset's colours are composited as given, as ParaView
+   * does, and PNG holds those values; 1: composited in linear light (decoded from sRGB), PNG
+   * encoded back to sRGB (docs/method.md §1). */
+  int32_t linear_colors;
 } pbvr_options;
 
 /* Initializers: struct_size set, everything else 0 (the defaults), without warnings under

@@ -27,6 +27,14 @@ double lab_f_inverse(double f) {
 
 }  // namespace
 
+Result<ColorConvention> parse_color_convention(std::string_view name) {
+  if (name == "preset") return ColorConvention::preset;
+  if (name == "linear") return ColorConvention::linear;
+  return error(Code::invalid_argument, cat("colour space '", name, "' is neither preset nor linear"));
+}
+
+const char* color_convention_name(ColorConvention c) { return c == ColorConvention::linear ? "linear" : "preset"; }
+
 double srgb_to_linear(double c) { return c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4); }
 
 double linear_to_srgb(double c) { return c <= 0.0031308 ? 12.92 * c : 1.055 * std::pow(c, 1.0 / 2.4) - 0.055; }

@@ -5,9 +5,24 @@
 // ParaView; they are not the most exact colorimetry.
 #pragma once
 
+#include <string_view>
+
 #include <glm/vec3.hpp>
 
+#include "core/status.h"
+
 namespace pbvr::core {
+
+// What a TF's colours, and so an image's values, stand for (docs/method.md §1, "Colours"):
+// - preset (the default): the preset's colours are composited as they are given, as VTK, ParaView
+//   and KVS do; an image holds display values, and PNG writes them as they are (8-bit).
+// - linear: the colours are decoded from sRGB (IEC 61966-2-1) and composited in linear light; an
+//   image holds linear RGB, and PNG encodes it back to sRGB.
+// EXR holds the values either way.
+enum class ColorConvention { preset, linear };
+// "preset" or "linear"; anything else is invalid_argument naming it.
+Result<ColorConvention> parse_color_convention(std::string_view name);
+const char* color_convention_name(ColorConvention c);
 
 // sRGB transfer curve (IEC 61966-2-1), per channel: encoded sRGB value <-> linear intensity.
 double srgb_to_linear(double c);

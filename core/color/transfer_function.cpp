@@ -444,7 +444,10 @@ constexpr std::array<Builtin, 4> kBuiltins{{
 
 }  // namespace
 
-glm::dvec3 TransferFunction::color(double s) const { return srgb_to_linear(srgb_at(*this, s)); }
+glm::dvec3 TransferFunction::color(double s) const {
+  const glm::dvec3 c = srgb_at(*this, s);
+  return convention == ColorConvention::linear ? srgb_to_linear(c) : c;
+}
 
 double TransferFunction::alpha(double s) const {
   if (opacity.empty()) return 0.0;

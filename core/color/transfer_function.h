@@ -3,9 +3,9 @@
 //
 // Colours in presets are the sRGB values ParaView shows (VTK's own Lab/Diverging conversions
 // treat them as sRGB too). They are interpolated in the preset's colour space exactly as VTK's
-// vtkColorTransferFunction does, then linearised (IEC 61966-2-1): every colour pbvr integrates
-// and every image it writes is linear RGB, and PNG output is encoded back to sRGB, so an opaque
-// region shows the preset's colour.
+// vtkColorTransferFunction does; then, as `convention` says (core/color/color.h), composited as
+// given, as VTK and ParaView do (the default), or linearised (IEC 61966-2-1) for compositing in
+// linear light. Either way an opaque region shows the preset's colour.
 //
 // Opacity alpha is the opacity of a ray segment of length dt (docs/method.md §1); its points carry
 // VTK's midpoint and sharpness, evaluated as vtkPiecewiseFunction does. Both agree with VTK 9.1
@@ -48,8 +48,9 @@ struct TransferFunction {
   // (ParaView's setting): at that s the first of them holds, just above it the last.
   std::vector<ColorPoint> colors;
   std::vector<OpacityPoint> opacity;
+  ColorConvention convention = ColorConvention::preset;
 
-  // Linear RGB at scalar s; values outside the points clamp to the end points, NaN takes the
+  // The colour at scalar s (the preset's value, or linearised: `convention`); values outside the points clamp to the end points, NaN takes the
   // first point's (the renderer counts NaN scalars itself, docs/method.md §5). An empty list gives 0.
   glm::dvec3 color(double s) const;
   // Opacity per segment of length dt at scalar s, in [0, 1] (callers clamp to kAlphaMax); the

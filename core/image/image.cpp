@@ -62,9 +62,11 @@ Status check_writable(const Image& image, const std::filesystem::path& path) {
   return Status::success();
 }
 
-// sRGB encoding (core/color/color.h) of a linear value clamped to [0, 1], rounded to the nearest 8-bit code.
-std::uint8_t srgb_code(float linear) {
-  return static_cast<std::uint8_t>(std::lround(255.0 * linear_to_srgb(std::clamp(static_cast<double>(linear), 0.0, 1.0))));
+// The 8-bit code of a value clamped to [0, 1]: sRGB-encoded (core/color/color.h) when it is linear
+// light, as it is otherwise; rounded to the nearest code.
+std::uint8_t png_code(float value, ColorConvention colors) {
+  const double v = std::clamp(static_cast<double>(value), 0.0, 1.0);
+  return static_cast<std::uint8_t>(std::lround(255.0 * (colors == ColorConvention::linear ? linear_to_srgb(v) : v)));
 }
 
 // PNG (ISO/IEC 15948) filter types, §9.2, for 3 bytes per pixel.
@@ -176,12 +178,12 @@ void Image::set_pixel(int i, int j, const glm::vec4& value) {
   for (int c = 0; c < 4; ++c) p[c] = value[c];
 }
 
-Status write_image(const Image& image, const std::filesystem::path& path, bool overwrite) {
+Status write_image(const Image& image, const std::filesystem::path& path, bool overwrite, ColorConvention colors) {
   std::string extension = path.extension().string();
   std::transform(extension.begin(), extension.end(), extension.begin(),
                  [](unsigned char ch) { return static_cast<char>(std::tolower(ch)); });
   if (extension == ".exr") return write_exr(image, path, overwrite);
-  if (extension == ".png") return write_png(image, path, overwrite);
+  if (extension == ".png") return write_png(image, path, overwrite, colors);
   const std::string problem =
       extension.empty() ? "no image extension" : cat("unsupported image extension ", path.extension().string());
   return error(Code::invalid_argument, file_loc(path), cat(problem, "; supported: .exr, .png"));
@@ -221,7 +223,7 @@ Status write_exr(const Image& image, const std::filesystem::path& path, bool ove
   return io::write_file_atomically(path, bytes, overwrite);
 }
 
-Status write_png(const Image& image, const std::filesystem::path& path, bool overwrite) {
+Status write_png(const Image& image, const std::filesystem::path& path, bool overwrite, ColorConvention colors) {
   PBVR_TRY(check_writable(image, path));
   const std::size_t row_bytes = static_cast<std::size_t>(image.width) * kPngBytesPerPixel;
   std::string filtered;
@@ -234,7 +236,7 @@ Status write_png(const Image& image, const std::filesystem::path& path, bool ove
         for (int c = 0; c < kPngBytesPerPixel; ++c) {
           const float v = image.rgba[4 * image.index(i, j) + c];
           if (std::isnan(v)) return error(Code::invalid_argument, file_loc(path), cat(pixel_name(i, j, c), " is nan"));
-          row[static_cast<std::size_t>(i) * kPngBytesPerPixel + c] = srgb_code(v);
+          row[static_cast<std::size_t>(i) * kPngBytesPerPixel + c] = png_code(v, colors);
         }
       }
       append_filtered_row(row, above, filtered);
@@ -253,8 +255,10 @@ Status write_png(const Image& image, const std::filesystem::path& path, bool ove
     // Bit depth 8, colour type 2 (RGB), deflate compression, filtering method 0, no interlace.
     ihdr += std::string_view("\x08\x02\x00\x00\x00", 5);
     append_chunk(bytes, "IHDR", ihdr);
-    // The samples are sRGB-encoded (rendering intent 0, perceptual); PNG §11.3.3.5 asks writers
-    // of sRGB to add the matching gAMA (1/2.2 as 45455) for decoders that ignore sRGB.
+    // The samples are sRGB display values (rendering intent 0, perceptual): encoded from linear
+    // light, or a preset's colours composited as given, which ParaView shows as sRGB too.
+    // PNG §11.3.3.5 asks writers of sRGB to add the matching gAMA (1/2.2 as 45455) for decoders
+    // that ignore sRGB.
     append_chunk(bytes, "sRGB", std::string_view("\0", 1));
     std::string gama;
     append_be32(gama, 45455);

@@ -12,6 +12,7 @@
 
 #include <glm/vec4.hpp>
 
+#include "core/color/color.h"
 #include "core/status.h"
 
 namespace pbvr::core {
@@ -31,14 +32,15 @@ struct Image {
 };
 
 // By extension, ignoring case: .exr (float RGBA, plus a Z channel when the image has depth; ZIP
-// compressed) or .png (8-bit RGB: each channel clamped to [0, 1] and sRGB-encoded, alpha dropped
-// since RGB already includes the background; NaN is invalid_argument naming the pixel). Any other
+// compressed) or .png (8-bit RGB: each channel clamped to [0, 1], sRGB-encoded when `colors` is
+// linear and written as it is otherwise (core/color/color.h), alpha dropped since RGB already
+// includes the background; NaN is invalid_argument naming the pixel). Any other
 // extension, buffers that do not match width x height, or an image without pixels is
 // invalid_argument. Files are written to a temporary name and renamed into place
 // (io::write_file_atomically); an existing file is replaced only with overwrite, else io_error.
-Status write_image(const Image& image, const std::filesystem::path& path, bool overwrite);
+Status write_image(const Image& image, const std::filesystem::path& path, bool overwrite, ColorConvention colors);
 Status write_exr(const Image& image, const std::filesystem::path& path, bool overwrite);
-Status write_png(const Image& image, const std::filesystem::path& path, bool overwrite);
+Status write_png(const Image& image, const std::filesystem::path& path, bool overwrite, ColorConvention colors);
 
 // Reads an EXR written by write_exr (R, G, B, A and optional Z float or half channels, over the
 // file's data window). A missing channel or an unreadable file is io_error naming the file (and

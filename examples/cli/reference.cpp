@@ -51,7 +51,7 @@ int run_reference(std::span<char* const> argv) {
     progress.end();
     if (!image.ok()) return report_failure(image.status().message);
     const auto out = numbered_output(options->output, k, scene->tfs.size());
-    if (auto s = core::write_image(*image, out, options->overwrite); !s.ok()) return report_failure(s.message);
+    if (auto s = core::write_image(*image, out, options->overwrite, options->colors); !s.ok()) return report_failure(s.message);
     std::cout << "wrote " << out.string() << " (" << image->width << "x" << image->height << ", " << stats.rays << " rays, "
               << stats.cell_intervals << " cell pieces, " << stats.seconds << " s)\n";
   }

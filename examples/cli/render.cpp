@@ -473,7 +473,7 @@ core::Status write_tf_output(const RenderRequest& request, const Scene& scene, s
   }
   const auto out = numbered_output(request.scene.output, k, scene.tfs.size());
   const auto write_started = Clock::now();
-  PBVR_TRY(ranks.agree(ranks.root() ? core::write_image(image, out, request.scene.overwrite) : core::Status::success()));
+  PBVR_TRY(ranks.agree(ranks.root() ? core::write_image(image, out, request.scene.overwrite, request.scene.colors) : core::Status::success()));
   row["output"] = out.string();
   row["write_s"] = since(write_started);
   if (!ranks.root()) return core::Status::success();

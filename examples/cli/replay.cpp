@@ -91,6 +91,7 @@ core::Result<insitu::Options> replay_options(const Args& args, const SceneOption
   o.range = {scene.range, scene.range_from_data};
   o.dt = scene.dt;
   o.background = scene.background;
+  o.colors = scene.colors;
   o.overwrite = scene.overwrite;
   o.exr = args.has("exr");
   o.device = args.get("device").value_or("");

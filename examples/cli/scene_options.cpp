@@ -42,7 +42,7 @@ std::vector<OptionSpec> scene_option_specs() {
   return {{"field", true},  {"tf", true},   {"range", true},  {"step", true},   {"size", true},
           {"dt", true},     {"output", true, 'o'}, {"force", false}, {"background", true},
           {"eye", true},    {"target", true}, {"up", true},     {"fovy", true},    {"ortho", true},
-          {"quiet", false}};
+          {"quiet", false}, {"color-space", true}};
 }
 
 core::Result<SceneOptions> scene_options(const Args& args, OutputKind output) {
@@ -87,6 +87,11 @@ core::Result<SceneOptions> scene_options(const Args& args, OutputKind output) {
   o.quiet = args.has("quiet");
   if (args.has("background")) {
     PBVR_ASSIGN_OR_RETURN(o.background, vec3_option(args, "background"));
+  }
+  if (auto c = args.get("color-space")) {
+    auto colors = core::parse_color_convention(*c);
+    if (!colors.ok()) return error(Code::invalid_argument, cat("--color-space: ", colors.status().message));
+    o.colors = *colors;
   }
   if (args.has("eye")) {
     PBVR_ASSIGN_OR_RETURN(o.camera.eye, vec3_option(args, "eye"));
@@ -144,6 +149,7 @@ core::Result<Scene> load_scene(const SceneOptions& o) {
     PBVR_ASSIGN_OR_RETURN(tf, core::fit_transfer_function(std::move(tf), core::is_builtin_tf_spec(spec), {o.range, o.range_from_data},
                                                           scene.scalar, scene.field.to_string(), &note));
     if (!note.empty()) scene.notes.push_back(cat(spec, ": ", note));
+    tf.convention = o.colors;
     scene.tfs.push_back(std::move(tf));
   }
 

@@ -32,7 +32,10 @@ struct SceneOptions {
   std::filesystem::path output;         // -o / --output
   bool overwrite = false;               // --force
   bool quiet = false;                   // --quiet: no progress on stderr
-  glm::dvec3 background{0.0};           // --background r,g,b (linear)
+  glm::dvec3 background{0.0};           // --background r,g,b (in the images' convention)
+  // --color-space preset|linear: the TFs' colours composited as given (ParaView's way, the
+  // default) or in linear light; PNG output encodes accordingly (core/color/color.h).
+  core::ColorConvention colors = core::ColorConvention::preset;
   // Camera flags; anything not given comes from the default camera.
   core::CameraOverrides camera;
 };

@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/geometry/geometry.h"
+#include "core/image/image.h"
 #include "core/io/readers.h"
 #include "tests/core/test_util.h"
 
@@ -198,6 +199,33 @@ TEST(CliRender, ReportIsCheckedBeforeAnyWork) {
   const CommandResult ok = run_command(render + " --report " + quoted(report) + " --force");
   ASSERT_EQ(ok.status, 0) << ok.err;
   EXPECT_TRUE(json::parse(read_text(report)).contains("renders"));
+}
+
+// --color-space: a constant grey 0.5 over black gives 0.5 A per pixel (A the pixel's opacity) when
+// the preset's colours are composited as given (the default, as ParaView does) and 0.214 A when
+// they are decoded from sRGB first (--color-space linear): ((0.5 + 0.055) / 1.055)^2.4.
+TEST(CliReference, ColorSpacePresetOrLinear) {
+  TempDir dir;
+  const auto tf = dir / "grey.json";
+  write_text(tf, R"([{"Name": "grey", "RGBPoints": [0, 0.5, 0.5, 0.5, 1, 0.5, 0.5, 0.5], "Points": [0, 0.2, 0.5, 0, 1, 0.2, 0.5, 0]}])");
+  const std::string base = cli() + " reference " + quoted(data_file("vtk/tetraMesh.vtk")) + " --size 16x16 --tf " + quoted(tf);
+  const CommandResult preset = run_command(base + " -o " + quoted(dir / "preset.exr"));
+  ASSERT_EQ(preset.status, 0) << preset.err;
+  const CommandResult linear = run_command(base + " --color-space linear -o " + quoted(dir / "linear.exr"));
+  ASSERT_EQ(linear.status, 0) << linear.err;
+  const auto a = core::read_exr(dir / "preset.exr"), b = core::read_exr(dir / "linear.exr");
+  ASSERT_TRUE(a.ok() && b.ok());
+  int covered = 0;
+  for (int j = 0; j < 16; ++j) {
+    for (int i = 0; i < 16; ++i) {
+      const float alpha = a->pixel(i, j).a;
+      EXPECT_NEAR(a->pixel(i, j).g, 0.5 * alpha, 1e-5) << i << "," << j;
+      EXPECT_NEAR(b->pixel(i, j).g, 0.21404114048223255 * alpha, 1e-5) << i << "," << j;
+      covered += alpha > 0.05;
+    }
+  }
+  EXPECT_GT(covered, 10);
+  expect_one_line_failure(run_command(base + " --color-space srgb -o " + quoted(dir / "x.exr")), "--color-space: colour space 'srgb' is neither preset nor linear");
 }
 
 // Progress goes to a terminal only, and not with --quiet: under a pseudo-terminal (script(1))

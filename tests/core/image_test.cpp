@@ -416,8 +416,10 @@ void decode_png(const std::string& file, Png& png) {
   }
 }
 
-void write_and_decode_png(const Image& image, const std::filesystem::path& path, Png& png) {
-  const Status status = write_png(image, path, false);
+// Written as linear light (sRGB-encoded) unless `colors` says otherwise.
+void write_and_decode_png(const Image& image, const std::filesystem::path& path, Png& png,
+                          ColorConvention colors = ColorConvention::linear) {
+  const Status status = write_png(image, path, false, colors);
   ASSERT_TRUE(status.ok()) << status.message;
   ASSERT_NO_FATAL_FAILURE(decode_png(test::read_text(path), png));
   ASSERT_EQ(png.width, static_cast<std::uint32_t>(image.width));
@@ -504,6 +506,23 @@ TEST(PngTest, RampFollowsTheSrgbCurve) {
   }
 }
 
+// A preset's colours composited as given: the values are display values, written as they are
+// (the nearest code to 255 v, clamped), not through the sRGB curve.
+TEST(PngTest, PresetValuesAreWrittenAsTheyAre) {
+  const Image image = ramp_image(64, 48);
+  TempDir dir;
+  Png png;
+  ASSERT_NO_FATAL_FAILURE(write_and_decode_png(image, dir / "ramp.png", png, ColorConvention::preset));
+  for (int j = 0; j < image.height; ++j) {
+    for (int i = 0; i < image.width; ++i) {
+      for (int c = 0; c < 3; ++c) {
+        const double exact = 255.0 * std::min(std::max(static_cast<double>(image.pixel(i, j)[c]), 0.0), 1.0);
+        ASSERT_LE(std::abs(png.at(i, j, c) - exact), 0.5) << "pixel (" << i << ", " << j << ") channel " << c;
+      }
+    }
+  }
+}
+
 // An image whose pixel k channel c encodes to codes[3 k + c]: each linear value is the one the
 // code stands for (the curve's inverse), so rounding has one answer.
 Image image_of_codes(int width, int height, const std::vector<int>& codes) {
@@ -570,7 +589,7 @@ TEST(PngTest, NanIsRejectedNamingThePixel) {
   TempDir dir;
   Image image = Image::make(4, 3, false);
   image.rgba[4 * image.index(2, 1) + 1] = std::numeric_limits<float>::quiet_NaN();
-  const Status status = write_png(image, dir / "nan.png", false);
+  const Status status = write_png(image, dir / "nan.png", false, ColorConvention::linear);
   EXPECT_EQ(status.code, Code::invalid_argument);
   EXPECT_NE(status.message.find("pixel (2, 1) G is nan"), std::string::npos) << status.message;
   EXPECT_TRUE(listing(dir.path()).empty());
@@ -628,15 +647,15 @@ TEST(ImageFileTest, ExistingFilesAreReplacedOnlyWithOverwrite) {
     const auto path = dir / name;
     Image first = Image::make(3, 2, true), second = Image::make(3, 2, true);
     second.set_pixel(1, 1, {0.5f, 0.25f, 1.0f, 1.0f});
-    ASSERT_TRUE(write_image(first, path, false).ok());
+    ASSERT_TRUE(write_image(first, path, false, ColorConvention::preset).ok());
     const std::string first_bytes = test::read_text(path);
 
-    const Status refused = write_image(second, path, false);
+    const Status refused = write_image(second, path, false, ColorConvention::preset);
     EXPECT_EQ(refused.code, Code::io_error);
     EXPECT_NE(refused.message.find(path.string()), std::string::npos) << refused.message;
     EXPECT_EQ(test::read_text(path), first_bytes);
 
-    ASSERT_TRUE(write_image(second, path, true).ok());
+    ASSERT_TRUE(write_image(second, path, true, ColorConvention::preset).ok());
     EXPECT_NE(test::read_text(path), first_bytes);
     EXPECT_EQ(listing(dir.path()), std::set<std::string>{name}) << "a temporary file was left behind";
   }
@@ -645,8 +664,8 @@ TEST(ImageFileTest, ExistingFilesAreReplacedOnlyWithOverwrite) {
 TEST(ImageFileTest, ExtensionChoosesTheFormatIgnoringCase) {
   TempDir dir;
   const Image image = varied_image(2, 2, true);
-  ASSERT_TRUE(write_image(image, dir / "a.PNG", false).ok());
-  ASSERT_TRUE(write_image(image, dir / "b.Exr", false).ok());
+  ASSERT_TRUE(write_image(image, dir / "a.PNG", false, ColorConvention::preset).ok());
+  ASSERT_TRUE(write_image(image, dir / "b.Exr", false, ColorConvention::preset).ok());
   EXPECT_EQ(test::read_text(dir / "a.PNG").substr(0, 8), std::string("\x89PNG\r\n\x1a\n"));
   EXPECT_EQ(le32(test::read_text(dir / "b.Exr"), 0), kExrMagic);
   const Result<Image> read = read_exr(dir / "b.Exr");
@@ -658,7 +677,7 @@ TEST(ImageFileTest, UnknownExtensionNamesTheFileAndTheSupportedOnes) {
   TempDir dir;
   for (const char* name : {"a.tif", "a"}) {
     SCOPED_TRACE(name);
-    const Status status = write_image(Image::make(2, 2, false), dir / name, false);
+    const Status status = write_image(Image::make(2, 2, false), dir / name, false, ColorConvention::preset);
     EXPECT_EQ(status.code, Code::invalid_argument);
     EXPECT_NE(status.message.find((dir / name).string()), std::string::npos) << status.message;
     EXPECT_NE(status.message.find(".exr, .png"), std::string::npos) << status.message;
@@ -679,7 +698,7 @@ TEST(ImageFileTest, InconsistentOrEmptyImagesAreNotWritten) {
   for (const auto& [image, message] : cases) {
     for (const char* name : {"a.png", "a.exr"}) {
       SCOPED_TRACE(cat(name, ": ", message));
-      const Status status = write_image(image, dir / name, false);
+      const Status status = write_image(image, dir / name, false, ColorConvention::preset);
       EXPECT_EQ(status.code, Code::invalid_argument);
       EXPECT_NE(status.message.find(message), std::string::npos) << status.message;
     }

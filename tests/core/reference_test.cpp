@@ -25,8 +25,6 @@ TransferFunction ramp_tf(const dvec3& srgb, double alpha_lo, double alpha_hi) {
   return tf;
 }
 
-dvec3 linear(const dvec3& srgb) { return {srgb_to_linear(srgb.x), srgb_to_linear(srgb.y), srgb_to_linear(srgb.z)}; }
-
 ScalarField constant_field(const Mesh& m, double value) {
   ScalarField f;
   f.values.assign(m.node_count(), value);
@@ -85,19 +83,23 @@ TEST_P(Slab, OrthographicClosedForm) {
   const double L = 1.5, dt = 0.25, a = 0.3;
   const Mesh m = box_mesh({4, 4, 6}, {0, 0, 0}, {1, 1, L}, GetParam());
   const dvec3 srgb(1.0, 0.5, 0.25);
-  const TransferFunction tf = ramp_tf(srgb, a, a);
-  const Image img = render(m, constant_field(m, 0.5), tf, looking_down(0.05, 0.95, 0.05, 0.95, 3.0, 12), dt);
-  const double sigma = -std::log(1 - a) / dt, absorbed = 1 - std::exp(-sigma * L);
-  const dvec3 c = linear(srgb);
-  const double depth = (3.0 - L) + 1 / sigma - L * std::exp(-sigma * L) / absorbed;
-  for (int j = 0; j < img.height; ++j) {
-    for (int i = 0; i < img.width; ++i) {
-      const glm::vec4 p = img.pixel(i, j);
-      ASSERT_NEAR(p.r, c.x * absorbed, kTol) << i << "," << j;
-      ASSERT_NEAR(p.g, c.y * absorbed, kTol);
-      ASSERT_NEAR(p.b, c.z * absorbed, kTol);
-      ASSERT_NEAR(p.a, absorbed, kTol);
-      ASSERT_NEAR(img.depth[img.index(i, j)], depth, 1e-4);
+  for (const ColorConvention colors : {ColorConvention::preset, ColorConvention::linear}) {
+    TransferFunction tf = ramp_tf(srgb, a, a);
+    tf.convention = colors;
+    const Image img = render(m, constant_field(m, 0.5), tf, looking_down(0.05, 0.95, 0.05, 0.95, 3.0, 12), dt);
+    const double sigma = -std::log(1 - a) / dt, absorbed = 1 - std::exp(-sigma * L);
+    // Composited as given, or decoded from sRGB first.
+    const dvec3 c = colors == ColorConvention::preset ? srgb : dvec3(1.0, 0.21404114048223255, 0.05087608817155679);
+    const double depth = (3.0 - L) + 1 / sigma - L * std::exp(-sigma * L) / absorbed;
+    for (int j = 0; j < img.height; ++j) {
+      for (int i = 0; i < img.width; ++i) {
+        const glm::vec4 p = img.pixel(i, j);
+        ASSERT_NEAR(p.r, c.x * absorbed, kTol) << i << "," << j;
+        ASSERT_NEAR(p.g, c.y * absorbed, kTol);
+        ASSERT_NEAR(p.b, c.z * absorbed, kTol);
+        ASSERT_NEAR(p.a, absorbed, kTol);
+        ASSERT_NEAR(img.depth[img.index(i, j)], depth, 1e-4);
+      }
     }
   }
 }
@@ -174,7 +176,7 @@ TEST(Reference, LinearRampThroughOneTet) {
   const Image img = render(m, node_function(m, [](const dvec3& p) { return p.x; }), ramp_tf({0.2, 0.6, 1.0}, 0.0, a), cam, dt);
   const double tau = ((1 - a * X) * std::log(1 - a * X) / a + X) / dt;
   EXPECT_NEAR(img.pixel(0, 0).a, 1 - std::exp(-tau), kTol);
-  EXPECT_NEAR(img.pixel(0, 0).b, linear({0.2, 0.6, 1.0}).z * (1 - std::exp(-tau)), kTol);
+  EXPECT_NEAR(img.pixel(0, 0).b, dvec3(0.2, 0.6, 1.0).z * (1 - std::exp(-tau)), kTol);
 }
 
 // A colour ramp along the same ray, against an independent midpoint-rule integral.

@@ -56,9 +56,11 @@ TransferFunction with_colors(ColorSpace space, std::vector<ColorPoint> colors) {
   return tf;
 }
 
-// The colour in the preset's terms (sRGB), to compare with VTK.
+// The colour in the preset's terms (sRGB), to compare with VTK: decoded back from linear light
+// when the TF linearises.
 dvec3 srgb(const TransferFunction& tf, double s) {
   const dvec3 c = tf.color(s);
+  if (tf.convention == ColorConvention::preset) return c;
   return {linear_to_srgb(c.r), linear_to_srgb(c.g), linear_to_srgb(c.b)};
 }
 
@@ -236,9 +238,12 @@ TEST(TransferFunctionOpacity, NanTakesTheFirstValue) {
 
 // Colour.
 
-TEST(TransferFunctionColor, RgbIsInterpolatedInSrgbThenLinearised) {
-  const auto tf =
-      with_colors(ColorSpace::rgb, {{.s = 0.0, .srgb = {1.0, 0.0, 0.0}}, {.s = 1.0, .srgb = {0.0, 0.5, 1.0}}});
+// The preset's values by default (as VTK composites them); linearised on request.
+TEST(TransferFunctionColor, RgbIsInterpolatedInSrgbAndLinearisedOnRequest) {
+  auto tf = with_colors(ColorSpace::rgb, {{.s = 0.0, .srgb = {1.0, 0.0, 0.0}}, {.s = 1.0, .srgb = {0.0, 0.5, 1.0}}});
+  expect_near(tf.color(0.25), {0.75, 0.125, 0.25}, 1e-15, "s = 0.25, as given");
+  expect_near(tf.color(7.0), {0.0, 0.5, 1.0}, 0.0, "above the range, as given");
+  tf.convention = ColorConvention::linear;
   // s = 0.25: sRGB (0.75, 0.125, 0.25); linear ((c + 0.055) / 1.055)^2.4 each.
   expect_near(tf.color(0.25), {0.5225215539683921, 0.014349874706802563, 0.05087608817155679}, 1e-15, "s = 0.25");
   expect_near(tf.color(-3.0), {1.0, 0.0, 0.0}, 0.0, "below the range");

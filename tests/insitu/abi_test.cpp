@@ -75,7 +75,7 @@ const std::map<std::string, long long>& c_values() {
       PBVR_C_OFFSET(pbvr_options, cell_radius), PBVR_C_OFFSET(pbvr_options, cell_radius_pixels),
       PBVR_C_OFFSET(pbvr_options, max_particles), PBVR_C_OFFSET(pbvr_options, use_communicator),
       PBVR_C_OFFSET(pbvr_options, communicator), PBVR_C_OFFSET(pbvr_options, node_tf_at_node),
-      PBVR_C_OFFSET(pbvr_options, reserved2)};
+      PBVR_C_OFFSET(pbvr_options, linear_colors)};
   return values;
 }
 
@@ -183,7 +183,7 @@ TEST(Abi, StructLayoutsArePinned) {
   EXPECT_EQ(offsetof(pbvr_options, use_communicator), 280u);  // ABI version 2
   EXPECT_EQ(offsetof(pbvr_options, communicator), 284u);
   EXPECT_EQ(offsetof(pbvr_options, node_tf_at_node), 288u);
-  EXPECT_EQ(offsetof(pbvr_options, reserved2), 292u);
+  EXPECT_EQ(offsetof(pbvr_options, linear_colors), 292u);
 }
 
 TEST(Abi, C99SeesTheSameStructs) {

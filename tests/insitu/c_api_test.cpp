@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/mesh/generate.h"
+#include "core/image/image.h"
 #include "insitu/pbvr.hpp"
 #include "tests/core/test_util.h"
 
@@ -219,6 +220,38 @@ TEST(CApi, NodeTfAtNodeChangesTheImage) {
   }
   EXPECT_FALSE(images[0].empty());
   EXPECT_NE(images[0], images[1]);
+}
+
+// linear_colors reaches the TF and the images: a semi-transparent region is darker in EXR when the
+// colours are decoded from sRGB (every channel of viridis is below 1, so each value shrinks or
+// stays), and the flag takes 0 or 1 only.
+TEST(CApi, LinearColorsDecodesThePresetsColours) {
+  TempDir dir;
+  double sums[2] = {0.0, 0.0};
+  for (const int linear : {0, 1}) {
+    const std::string out = (dir / ("linear" + std::to_string(linear))).string();
+    pbvr_options o = small_options(out);
+    o.outputs = PBVR_OUTPUT_EXR;
+    o.linear_colors = linear;
+    pbvr::Adaptor adaptor(o);
+    ASSERT_EQ(adaptor.status(), PBVR_OK) << adaptor.last_error();
+    Solver solver;
+    pbvr::Mesh mesh = solver.mesh();
+    ASSERT_EQ(adaptor.execute(mesh, 0, 0.0), PBVR_OK) << adaptor.last_error();
+    const auto image = pbvr::core::read_exr(std::filesystem::path(out) / "pbvr.cdb/image/pbvr_000000.exr");
+    ASSERT_TRUE(image.ok()) << image.status().message;
+    for (std::size_t k = 0; k < image->rgba.size(); ++k) sums[linear] += k % 4 == 3 ? 0.0 : image->rgba[k];
+  }
+  EXPECT_GT(sums[0], 0.0);
+  EXPECT_LT(sums[1], 0.8 * sums[0]);
+  TempDir flag;
+  const std::string out = (flag / "flag").string();
+  pbvr_options o = small_options(out);
+  o.linear_colors = 2;
+  pbvr_handle* h = nullptr;
+  EXPECT_EQ(pbvr_initialize(&o, &h), PBVR_INVALID_ARGUMENT);
+  EXPECT_NE(std::string(pbvr_last_error(h)).find("options.linear_colors 2 is neither 0 nor 1"), std::string::npos) << pbvr_last_error(h);
+  EXPECT_EQ(pbvr_finalize(h), PBVR_OK);
 }
 
 TEST(CApi, UseCommunicatorAndNodeTfAtNodeAreFlags) {

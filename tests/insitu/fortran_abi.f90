@@ -123,7 +123,7 @@ program fortran_abi
   call put("offsetof(pbvr_options, use_communicator)", offset(c_loc(o), c_loc(o%use_communicator)))
   call put("offsetof(pbvr_options, communicator)", offset(c_loc(o), c_loc(o%communicator)))
   call put("offsetof(pbvr_options, node_tf_at_node)", offset(c_loc(o), c_loc(o%node_tf_at_node)))
-  call put("offsetof(pbvr_options, reserved2)", offset(c_loc(o), c_loc(o%reserved2)))
+  call put("offsetof(pbvr_options, linear_colors)", offset(c_loc(o), c_loc(o%linear_colors)))
 
 contains
 

@@ -41,6 +41,7 @@ struct Scene {
     scalar.min = 0;
     scalar.max = 1;
     tf = *core::builtin_preset("viridis");
+    tf.convention = core::ColorConvention::linear;  // the bounds were measured in linear light
     for (auto& o : tf.opacity) o.alpha = 0.05 + 0.5 * o.alpha;
     camera.projection = core::Projection::orthographic;
     camera.eye = {0, 0, 3};

@@ -42,6 +42,7 @@ struct Scene {
     scalar.min = 0;
     scalar.max = 1;
     tf = *core::builtin_preset("viridis");
+    tf.convention = core::ColorConvention::linear;  // the bounds were measured in linear light
     for (auto& o : tf.opacity) o.alpha *= 0.6;
     camera = core::default_camera(core::bounds(v), pixels, pixels);
     dt = core::mean_edge_length(v);

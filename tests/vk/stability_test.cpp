@@ -58,6 +58,13 @@ struct Case {
   }
 };
 
+// The bounds were measured over linear RGB (--color-space linear), as docs/accuracy.md's table
+// is: every render and reference here composites in linear light.
+core::TransferFunction linear_light(core::TransferFunction tf) {
+  tf.convention = core::ColorConvention::linear;
+  return tf;
+}
+
 double blob(glm::dvec3 p) {
   const glm::dvec3 d = p - glm::dvec3(0.5, 0.45, 0.5);
   return std::exp(-glm::dot(d, d) / 0.08);
@@ -103,7 +110,7 @@ class Stability : public VulkanTest {
     if (!scene.ok()) return {scene.status(), {}};
     core::ReferenceOptions o;
     o.dt = c.dt;
-    out.image = scene->render(c.tf, c.camera, o);
+    out.image = scene->render(linear_light(c.tf), c.camera, o);
     return out;
   }
   // Node particles, the TF read at each particle (the default) or at its node.
@@ -115,7 +122,7 @@ class Stability : public VulkanTest {
     if (!particles.ok()) return {particles.status(), {}};
     auto r = vk::NodeRenderer::create(device(), *particles);
     if (!r.ok()) return {r.status(), {}};
-    if (auto st = (*r)->set_transfer_function(core::tabulate(c.tf)); !st.ok()) return {st, {}};
+    if (auto st = (*r)->set_transfer_function(core::tabulate(linear_light(c.tf))); !st.ok()) return {st, {}};
     vk::RenderOptions o = options(c);
     o.node_tf_at_particle = tf_at_particle;
     out.image = (*r)->render(c.camera, o, &out.stats);
@@ -129,7 +136,7 @@ class Stability : public VulkanTest {
     if (!particles.ok()) return {particles.status(), {}};
     auto r = vk::CellRenderer::create(device(), *particles);
     if (!r.ok()) return {r.status(), {}};
-    if (auto st = (*r)->set_transfer_function(core::tabulate(c.tf)); !st.ok()) return {st, {}};
+    if (auto st = (*r)->set_transfer_function(core::tabulate(linear_light(c.tf))); !st.ok()) return {st, {}};
     vk::CellSettings settings;
     settings.radius_pixels = c.radius_pixels;
     vk::CellRenderStats stats;

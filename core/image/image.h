@@ -47,8 +47,9 @@ Status write_png(const Image& image, const std::filesystem::path& path, bool ove
 // the channel); UINT or subsampled channels are unsupported.
 Result<Image> read_exr(const std::filesystem::path& path);
 
-// docs/method.md §6: distances over linear RGB (alpha and depth are not compared). Images of different
-// sizes, or a non-finite RGB value in either (named by pixel), are invalid_argument.
+// docs/method.md §6: distances over RGB as the images hold it (alpha and depth are not compared).
+// Images of different sizes, or a non-finite RGB value in either (named by pixel), are
+// invalid_argument.
 struct ImageDistance {
   double rmse = 0.0;
   double psnr = std::numeric_limits<double>::infinity();  // 20 log10(1 / rmse), +inf when equal

@@ -156,13 +156,14 @@ Result<ErrorOutcome> render_to_error(const std::function<Result<Image>(int, int)
       out.bias_limited = false;
       break;
     }
-    // Give up when the bias surely takes its share, or when even max_repetitions (the noise
-    // falling as 1/R in square) would leave the estimate above the target.
+    // Out of reach: the bias alone surely exceeds the target, or even max_repetitions (the noise
+    // falling as 1/R in square) would leave the estimate above it. A step that may give way
+    // also does once the bias surely takes kBiasShare of the target's square.
     const double squared = target.rmse * target.rmse;
     const double at_most = noise * noise * out.repetitions / target.max_repetitions;
-    out.bias_limited = target.probe != nullptr && (bias_low > kBiasShare * squared || bias + at_most > squared);
-    // The last resort goes on while the noise is the larger part.
-    if (out.bias_limited && (target.give_up_on_bias || noise * noise <= bias)) break;
+    const bool out_of_reach = bias_low > squared || bias + at_most > squared;
+    out.bias_limited = target.probe != nullptr && (out_of_reach || bias_low > kBiasShare * squared);
+    if (target.probe != nullptr && (target.give_up_on_bias ? out.bias_limited : out_of_reach)) break;
   }
   out.image = stats.mean();
   return out;

@@ -29,7 +29,7 @@ struct ExactProbe {
   std::vector<glm::vec4> values;     // RGBA there (RGB compared)
 };
 
-// An image's error at a probe's pixels, over linear RGB.
+// An image's error at a probe's pixels, over RGB.
 struct ProbeError {
   double mse = 0.0;                 // mean square of (image - exact)
   double mse_standard_error = 0.0;  // of that mean, from the spread of the pixels' squares
@@ -45,7 +45,7 @@ class BatchStatistics {
   int batches() const { return batches_; }
   // The mean of the batches: the image of all their repetitions. Depth: the nearest of any batch.
   Image mean() const;
-  // Estimated RMSE of mean() against its expectation over linear RGB, as compare_rgb measures:
+  // Estimated RMSE of mean() against its expectation over RGB, as compare_rgb measures:
   // sqrt(mean over pixels and channels of s^2 / n), s^2 the unbiased variance of the n batch
   // values. Infinity with fewer than 2 batches.
   double estimated_rmse() const;
@@ -69,10 +69,12 @@ struct ErrorTarget {
   // and exact values. With a probe the estimate is the noise plus the probe's bias, and the loop
   // gives up early (bias_limited) once the bias alone, less two standard errors, takes more than
   // kBiasShare of the target's square, or the bias plus the noise left at max_repetitions would
-  // exceed it: more repetitions cannot buy that back.
+  // exceed it: more repetitions cannot buy that back. Without give_up_on_bias it stops only when
+  // the target is out of reach (the bias alone, less two standard errors, above it, or the second
+  // rule).
   ExactProbe* probe = nullptr;
   std::function<Status(const BatchStatistics&, ExactProbe&)> fill_probe;
-  bool give_up_on_bias = true;  // false (the last resort): go on while the noise exceeds the bias
+  bool give_up_on_bias = true;  // false (the last resort): stop only once the target is out of reach
 };
 inline constexpr double kBiasShare = 0.5;
 

@@ -4,9 +4,10 @@ opaque TF and narrow peaks on bluntfin, fichera step 4 and post.vtk), 256 x 256,
 RMSE rendered with --auto, then compared with the reference integral (pbvr reference, one ray
 per pixel): what --auto chose (the attempts of its report), its estimate and the true RMSE.
 
-    examples/bench/auto_bench.py BUILD_BIN_DIR REPORT.json
+    examples/bench/auto_bench.py BUILD_BIN_DIR REPORT.json [--color-space linear]
 
-Standard library only.
+The colour convention is pbvr's default (a preset's colours as given) unless --color-space
+linear is passed on. Standard library only.
 """
 import json
 import os
@@ -19,10 +20,11 @@ TARGETS = (0.01, 0.005, 0.0025)
 
 
 def main():
-    if len(sys.argv) != 3:
+    if len(sys.argv) not in (3, 5) or (len(sys.argv) == 5 and sys.argv[3:] != ["--color-space", "linear"]):
         print(__doc__)
         return 2
     bin_dir, report_path = sys.argv[1], sys.argv[2]
+    colors = sys.argv[3:]
     pbvr = os.path.join(bin_dir, "pbvr")
     data = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "data")
     rows = []
@@ -34,7 +36,7 @@ def main():
                 with open(tf_arg, "w") as f:
                     json.dump(tf, f)
             for scene, input_args in scenes(data):
-                common = input_args + ["--tf", tf_arg, "--range", "data", "--size", SIZE, "--quiet"]
+                common = input_args + ["--tf", tf_arg, "--range", "data", "--size", SIZE, "--quiet"] + colors
                 reference = os.path.join(work, f"{scene}_{tf_name}_ref.exr")
                 run([pbvr, "reference"] + common + ["-o", reference])
                 for target in TARGETS:
@@ -52,7 +54,8 @@ def main():
                            "probe_s": auto["probe_s"], "attempts": auto["attempts"]}
                     print(json.dumps({k: v for k, v in row.items() if k != "attempts"}), flush=True)
                     rows.append(row)
-    report = {"benchmark": "pbvr render --auto: estimate and true RMSE", "size": SIZE, "rows": rows}
+    report = {"benchmark": "pbvr render --auto: estimate and true RMSE", "size": SIZE,
+              "color_space": colors[1] if colors else "preset", "rows": rows}
     with open(report_path, "w") as f:
         json.dump(report, f, indent=2)
         f.write("\n")

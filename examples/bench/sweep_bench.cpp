@@ -7,7 +7,7 @@
 //   pbvr_bench_sweep OUT_PREFIX [--force] [--quick] [--opaque | --peaks | --tf256 | --dt20]
 // The TF is viridis over the field's range (a ramp) or one of the harder ones of the stability
 // suite (bench_util.h): --opaque, --peaks, --tf256, or the ramp with --dt20 (dt a twentieth of the
-// mean edge). The harder ones run at L = 1 only.
+// mean edge). The harder ones run at L = 1 only. Colours are composited in linear light.
 // Times: the median of up to 3 runs after a warm-up per mode and scene; a configuration whose
 // first run takes over 2 s is run once more only (the sweep stays under ~20 minutes on 2 cores).
 #include <chrono>
@@ -67,6 +67,7 @@ Scene load(const std::string& name, core::Mesh mesh, const std::string& field, i
                                     : choice.name == "tf256"  ? bench::oscillating_tf()
                                                               : ramp;
   s.tf = tf.rescaled(s.scalar.min, s.scalar.max);
+  s.tf.convention = core::ColorConvention::linear;  // as every accuracy table in docs/ (--color-space linear)
   s.camera = core::default_camera(core::bounds(s.mesh.view()), pixels, pixels);
   s.dt = core::mean_edge_length(s.mesh.view()) * choice.dt_factor;
   return s;

@@ -1,4 +1,4 @@
-// pbvr compare A.exr B.exr [--json]: RMSE and PSNR over linear RGB (docs/method.md §6).
+// pbvr compare A.exr B.exr [--json]: RMSE and PSNR over RGB (docs/method.md §6).
 #include <iostream>
 
 #include <nlohmann/json.hpp>

@@ -22,7 +22,7 @@ commands:
   reference FILE [--field NAME] [--tf TF.json|PRESET ...] [--range lo,hi|data] [--step N]
             [--eye x,y,z] [--target x,y,z] [--up x,y,z] [--fovy DEG | --ortho HEIGHT]
             [--size WxH] [--dt DT] [--subpixel L] [--tolerance T] [--background r,g,b]
-            -o OUT.exr|OUT.png [--force] [--quiet]
+            [--color-space preset|linear] -o OUT.exr|OUT.png [--force] [--quiet]
                                      render the exact emission-absorption integral (CPU ray caster)
   render FILE [the reference options] [--mode node|cell] [--repetitions R] [--subpixel L]
             [--seed S] [--auto RMSE|PSNRdB] [--device SEL] [--report FILE.json]
@@ -33,13 +33,13 @@ commands:
                                      particle-based volume rendering on Vulkan; several --tf give
                                      one image per TF (OUT_0, OUT_1, ...), the TF-change path
   replay SERIES.pvd [--field NAME] [--tf TF.json|PRESET] [--range lo,hi|data] [camera, --size, --dt,
-            --background as for reference] [--mode node|cell] [--tf-at particle|node]
+            --background, --color-space as for reference] [--mode node|cell] [--tf-at particle|node]
             [cell mode options as for render]
             [--repetitions R] [--subpixel L] [--seed S]
             [--steps a:b:c] [--exr] [--device SEL] [--distribute steps|image] -o DIR [--force]
                                      re-render a time series through the in-situ adaptor: images,
                                      Cinema index (DIR/pbvr.cdb) and step log as a solver's run
-  compare A.exr B.exr [--json]       RMSE and PSNR over linear RGB
+  compare A.exr B.exr [--json]       RMSE and PSNR over RGB
   devices [--device SEL]             the Vulkan devices and which one pbvr uses
   help                               this text
   version                            the pbvr version

@@ -88,7 +88,7 @@ core::Result<RankMesh> rank_mesh(const core::Mesh& mesh, core::ScalarField scala
   return out;
 }
 
-// --auto ERROR: an RMSE over linear RGB ("0.005") or a PSNR ("46dB").
+// --auto ERROR: an RMSE over RGB, in the images' colour convention ("0.005"), or a PSNR ("46dB").
 constexpr int kAutoMaxRepetitions = 1024;     // without --repetitions
 
 core::Result<std::optional<double>> auto_error(const Args& args) {

@@ -156,13 +156,14 @@ Result<ErrorOutcome> render_to_error(const std::function<Result<Image>(int, int)
       out.bias_limited = false;
       break;
     }
-    // Out of reach: the bias alone surely exceeds the target, or even max_repetitions (the noise
-    // falling as 1/R in square) would leave the estimate above it. A step that may give way
-    // also does once the bias surely takes kBiasShare of the target's square.
+    // A step that may give way does once the bias plus the noise left at max_repetitions (the
+    // noise falling as 1/R in square) exceeds the target, or the bias surely takes kBiasShare of
+    // its square. The last resort stops only when even the bias's lower bound (less two standard
+    // errors) leaves the target out of reach at max_repetitions.
     const double squared = target.rmse * target.rmse;
     const double at_most = noise * noise * out.repetitions / target.max_repetitions;
-    const bool out_of_reach = bias_low > squared || bias + at_most > squared;
-    out.bias_limited = target.probe != nullptr && (out_of_reach || bias_low > kBiasShare * squared);
+    const bool out_of_reach = bias_low + at_most > squared;
+    out.bias_limited = target.probe != nullptr && (bias + at_most > squared || bias_low > kBiasShare * squared);
     if (target.probe != nullptr && (target.give_up_on_bias ? out.bias_limited : out_of_reach)) break;
   }
   out.image = stats.mean();

@@ -70,8 +70,7 @@ struct ErrorTarget {
   // gives up early (bias_limited) once the bias alone, less two standard errors, takes more than
   // kBiasShare of the target's square, or the bias plus the noise left at max_repetitions would
   // exceed it: more repetitions cannot buy that back. Without give_up_on_bias it stops only when
-  // the target is out of reach (the bias alone, less two standard errors, above it, or the second
-  // rule).
+  // the bias's lower bound plus that noise exceeds the target.
   ExactProbe* probe = nullptr;
   std::function<Status(const BatchStatistics&, ExactProbe&)> fill_probe;
   bool give_up_on_bias = true;  // false (the last resort): stop only once the target is out of reach

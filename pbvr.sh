@@ -21,6 +21,7 @@ PACKAGES=(
   libpugixml-dev nlohmann-json3-dev libgtest-dev
   libopenmpi-dev openmpi-bin gfortran
   python3-vtk9 python3-numpy python3-matplotlib
+  xvfb  # a display for VTK in docs/compare_vtk.py
   bsdutils  # script(1): a terminal for the CLI's progress test
 )
 # setup --mfem: the wheel's C++ library only (mfem/external/ser: headers, libmfem.so, CMake

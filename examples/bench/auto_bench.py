@@ -14,7 +14,7 @@ import os
 import sys
 import tempfile
 
-from node_tf_bench import SIZE, TFS, run, scenes
+from node_tf_bench import SIZE, cases, run
 
 TARGETS = (0.01, 0.005, 0.0025)
 
@@ -29,31 +29,24 @@ def main():
     data = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "data")
     rows = []
     with tempfile.TemporaryDirectory() as work:
-        for tf_name, tf in TFS.items():
-            tf_arg = tf
-            if not isinstance(tf, str):
-                tf_arg = os.path.join(work, tf_name + ".json")
-                with open(tf_arg, "w") as f:
-                    json.dump(tf, f)
-            for scene, input_args in scenes(data):
-                common = input_args + ["--tf", tf_arg, "--range", "data", "--size", SIZE, "--quiet"] + colors
-                reference = os.path.join(work, f"{scene}_{tf_name}_ref.exr")
-                run([pbvr, "reference"] + common + ["-o", reference])
-                for target in TARGETS:
-                    image = os.path.join(work, f"{scene}_{tf_name}_{target}.exr")
-                    report = image + ".json"
-                    run([pbvr, "render"] + common + ["--auto", str(target), "--report", report, "-o", image, "--force"])
-                    with open(report) as f:
-                        auto = json.load(f)["renders"][0]["auto"]
-                    compared = json.loads(run([pbvr, "compare", image, reference, "--json"]))
-                    last = auto["attempts"][-1]
-                    row = {"scene": scene, "tf": tf_name, "target_rmse": target, "true_rmse": compared["rmse"],
-                           "true_over_target": compared["rmse"] / target, "estimated_rmse": auto["estimated_rmse"],
-                           "reached": auto["reached"], "mode": auto["mode"], "radius_pixels": last.get("radius_pixels"),
-                           "subpixel": last["subpixel"], "repetitions": auto["repetitions"], "seconds": auto["seconds"],
-                           "probe_s": auto["probe_s"], "attempts": auto["attempts"]}
-                    print(json.dumps({k: v for k, v in row.items() if k != "attempts"}), flush=True)
-                    rows.append(row)
+        for tf_name, scene, common in cases(work, data, colors):
+            reference = os.path.join(work, f"{scene}_{tf_name}_ref.exr")
+            run([pbvr, "reference"] + common + ["-o", reference])
+            for target in TARGETS:
+                image = os.path.join(work, f"{scene}_{tf_name}_{target}.exr")
+                report = image + ".json"
+                run([pbvr, "render"] + common + ["--auto", str(target), "--report", report, "-o", image, "--force"])
+                with open(report) as f:
+                    auto = json.load(f)["renders"][0]["auto"]
+                compared = json.loads(run([pbvr, "compare", image, reference, "--json"]))
+                last = auto["attempts"][auto["chosen_attempt"]]  # the attempt whose image was kept
+                row = {"scene": scene, "tf": tf_name, "target_rmse": target, "true_rmse": compared["rmse"],
+                       "true_over_target": compared["rmse"] / target, "estimated_rmse": auto["estimated_rmse"],
+                       "reached": auto["reached"], "mode": auto["mode"], "radius_pixels": last.get("radius_pixels"),
+                       "subpixel": last["subpixel"], "repetitions": auto["repetitions"], "seconds": auto["seconds"],
+                       "probe_s": auto["probe_s"], "attempts": auto["attempts"]}
+                print(json.dumps({k: v for k, v in row.items() if k != "attempts"}), flush=True)
+                rows.append(row)
     report = {"benchmark": "pbvr render --auto: estimate and true RMSE", "size": SIZE,
               "color_space": colors[1] if colors else "preset", "rows": rows}
     with open(report_path, "w") as f:

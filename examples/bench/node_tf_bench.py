@@ -45,6 +45,19 @@ def scenes(data):
     ]
 
 
+def cases(work, data, extra=()):
+    """(TF name, scene, the arguments of pbvr reference and render) for every TF and scene; the
+    TFs that are not built-in are written as preset files into `work`."""
+    for tf_name, tf in TFS.items():
+        tf_arg = tf
+        if not isinstance(tf, str):
+            tf_arg = os.path.join(work, tf_name + ".json")
+            with open(tf_arg, "w") as f:
+                json.dump(tf, f)
+        for scene, input_args in scenes(data):
+            yield tf_name, scene, input_args + ["--tf", tf_arg, "--range", "data", "--size", SIZE, "--quiet"] + list(extra)
+
+
 def run(command):
     return subprocess.run(command, check=True, capture_output=True, text=True).stdout
 
@@ -58,34 +71,27 @@ def main():
     data = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "data")
     rows = []
     with tempfile.TemporaryDirectory() as work:
-        for tf_name, tf in TFS.items():
-            tf_arg = tf
-            if not isinstance(tf, str):
-                tf_arg = os.path.join(work, tf_name + ".json")
-                with open(tf_arg, "w") as f:
-                    json.dump(tf, f)
-            for scene, input_args in scenes(data):
-                common = input_args + ["--tf", tf_arg, "--range", "data", "--size", SIZE, "--quiet"]
-                reference = os.path.join(work, f"{scene}_{tf_name}_ref.exr")
-                run([pbvr, "reference"] + common + ["-o", reference])
-                for tf_at in ("node", "particle"):
-                    for r in REPETITIONS:
-                        image = os.path.join(work, f"{scene}_{tf_name}_{tf_at}_{r}.exr")
-                        report = image + ".json"
-                        times = []
-                        for _ in range(3):
-                            run([pbvr, "render"] + common + ["--mode", "node", "--tf-at", tf_at, "--repetitions", str(r),
-                                                             "--seed", "1", "--report", report, "-o", image, "--force"])
-                            with open(report) as f:
-                                rendered = json.load(f)["renders"][0]
-                            times.append(rendered["projection_s"])
-                        compared = json.loads(run([pbvr, "compare", image, reference, "--json"]))
-                        row = {"scene": scene, "tf": tf_name, "tf_at": tf_at, "repetitions": r,
-                               "psnr_db": compared["psnr"], "rmse": compared["rmse"],
-                               "projection_s": statistics.median(times), "projection_runs_s": times,
-                               "particles_drawn": rendered["particles_drawn"]}
-                        print(json.dumps(row), flush=True)
-                        rows.append(row)
+        for tf_name, scene, common in cases(work, data):
+            reference = os.path.join(work, f"{scene}_{tf_name}_ref.exr")
+            run([pbvr, "reference"] + common + ["-o", reference])
+            for tf_at in ("node", "particle"):
+                for r in REPETITIONS:
+                    image = os.path.join(work, f"{scene}_{tf_name}_{tf_at}_{r}.exr")
+                    report = image + ".json"
+                    times = []
+                    for _ in range(3):
+                        run([pbvr, "render"] + common + ["--mode", "node", "--tf-at", tf_at, "--repetitions", str(r),
+                                                         "--seed", "1", "--report", report, "-o", image, "--force"])
+                        with open(report) as f:
+                            rendered = json.load(f)["renders"][0]
+                        times.append(rendered["projection_s"])
+                    compared = json.loads(run([pbvr, "compare", image, reference, "--json"]))
+                    row = {"scene": scene, "tf": tf_name, "tf_at": tf_at, "repetitions": r,
+                           "psnr_db": compared["psnr"], "rmse": compared["rmse"],
+                           "projection_s": statistics.median(times), "projection_runs_s": times,
+                           "particles_drawn": rendered["particles_drawn"]}
+                    print(json.dumps(row), flush=True)
+                    rows.append(row)
     report = {"benchmark": "node particles: the TF at each particle against at its node",
               "size": SIZE, "subpixel": 1, "density": "dual", "rows": rows}
     with open(report_path, "w") as f:

@@ -439,7 +439,9 @@ core::Result<core::Image> render_to_target(RenderRequest& request, const Scene& 
   if (!outcome->reached && ranks.root()) {
     std::cerr << "pbvr: --auto " << target.rmse << ": estimated RMSE " << outcome->estimated_rmse << " (noise "
               << outcome->noise_rmse << ", bias " << outcome->bias_rmse << ") after " << outcome->repetitions << " repetitions"
-              << (outcome->bias_limited ? " (the bias limits it: a smaller --radius-pixels, or --mode cell)\n" : " (raise --repetitions)\n");
+              << (outcome->bias_rmse * outcome->bias_rmse > core::kBiasShare * target.rmse * target.rmse
+                      ? " (the bias limits it: a smaller --radius-pixels, or --mode cell)\n"
+                      : " (raise --repetitions)\n");
   }
   return std::move(outcome->image);
 }

@@ -202,6 +202,17 @@ TEST(CApi, StructSizeDecidesWhatIsRead) {
   EXPECT_EQ(pbvr_finalize(h), PBVR_OK);
 }
 
+// The solver's first step through an adaptor with options `o`, written as EXR: the image's path.
+std::filesystem::path first_step_exr(pbvr_options o) {
+  o.outputs = PBVR_OUTPUT_EXR;
+  pbvr::Adaptor adaptor(o);
+  EXPECT_EQ(adaptor.status(), PBVR_OK) << adaptor.last_error();
+  Solver solver;
+  pbvr::Mesh mesh = solver.mesh();
+  EXPECT_EQ(adaptor.execute(mesh, 0, 0.0), PBVR_OK) << adaptor.last_error();
+  return std::filesystem::path(o.output_dir) / "pbvr.cdb/image/pbvr_000000.exr";
+}
+
 // node_tf_at_node reaches the renderer: the same step, read at the nodes, is another image.
 TEST(CApi, NodeTfAtNodeChangesTheImage) {
   TempDir dir;
@@ -209,14 +220,8 @@ TEST(CApi, NodeTfAtNodeChangesTheImage) {
   for (const int at_node : {0, 1}) {
     const std::string out = (dir / ("at_node" + std::to_string(at_node))).string();
     pbvr_options o = small_options(out);
-    o.outputs = PBVR_OUTPUT_EXR;
     o.node_tf_at_node = at_node;
-    pbvr::Adaptor adaptor(o);
-    ASSERT_EQ(adaptor.status(), PBVR_OK) << adaptor.last_error();
-    Solver solver;
-    pbvr::Mesh mesh = solver.mesh();
-    ASSERT_EQ(adaptor.execute(mesh, 0, 0.0), PBVR_OK) << adaptor.last_error();
-    images[at_node] = pbvr::test::read_text(std::filesystem::path(out) / "pbvr.cdb/image/pbvr_000000.exr");
+    images[at_node] = pbvr::test::read_text(first_step_exr(o));
   }
   EXPECT_FALSE(images[0].empty());
   EXPECT_NE(images[0], images[1]);
@@ -231,14 +236,8 @@ TEST(CApi, LinearColorsDecodesThePresetsColours) {
   for (const int linear : {0, 1}) {
     const std::string out = (dir / ("linear" + std::to_string(linear))).string();
     pbvr_options o = small_options(out);
-    o.outputs = PBVR_OUTPUT_EXR;
     o.linear_colors = linear;
-    pbvr::Adaptor adaptor(o);
-    ASSERT_EQ(adaptor.status(), PBVR_OK) << adaptor.last_error();
-    Solver solver;
-    pbvr::Mesh mesh = solver.mesh();
-    ASSERT_EQ(adaptor.execute(mesh, 0, 0.0), PBVR_OK) << adaptor.last_error();
-    const auto image = pbvr::core::read_exr(std::filesystem::path(out) / "pbvr.cdb/image/pbvr_000000.exr");
+    const auto image = pbvr::core::read_exr(first_step_exr(o));
     ASSERT_TRUE(image.ok()) << image.status().message;
     for (std::size_t k = 0; k < image->rgba.size(); ++k) sums[linear] += k % 4 == 3 ? 0.0 : image->rgba[k];
   }

@@ -196,14 +196,14 @@ TEST_F(Stability, OpacityNearOne) {
 TEST_F(Stability, OpaqueTf) {
   Case c = box_case(10);
   c.tf = bench::opaque_tf(c.tf);
-  expect_close(c, 42, 42);  // measured 44.2 and 44.4 dB
+  expect_close(c, 42, 42);  // measured 44.2 and 44.6 dB
 }
 
 // Three narrow peaks of opacity, 2 % of the range wide each: node values rarely hit them.
 TEST_F(Stability, NarrowTfPeaks) {
   Case c = box_case(10);
   c.tf = bench::peaks_tf(c.tf);
-  expect_close(c, 41, 40);  // measured 42.8 and 41.9 dB (the background alone: 39.7)
+  expect_close(c, 41, 40);  // measured 42.8 and 42.1 dB (the background alone: 39.7)
 }
 
 // A 256-point TF (as KVS's are): opacity and colour oscillating over the range.

@@ -14,7 +14,7 @@ import os
 import sys
 import tempfile
 
-from node_tf_bench import SIZE, cases, run
+from node_tf_bench import SIZE, cases, run, write_report
 
 TARGETS = (0.01, 0.005, 0.0025)
 
@@ -47,11 +47,8 @@ def main():
                        "probe_s": auto["probe_s"], "attempts": auto["attempts"]}
                 print(json.dumps({k: v for k, v in row.items() if k != "attempts"}), flush=True)
                 rows.append(row)
-    report = {"benchmark": "pbvr render --auto: estimate and true RMSE", "size": SIZE,
-              "color_space": colors[1] if colors else "preset", "rows": rows}
-    with open(report_path, "w") as f:
-        json.dump(report, f, indent=2)
-        f.write("\n")
+    write_report(report_path, {"benchmark": "pbvr render --auto: estimate and true RMSE", "size": SIZE,
+                               "color_space": colors[1] if colors else "preset", "rows": rows})
     return 0
 
 

@@ -58,6 +58,12 @@ def cases(work, data, extra=()):
             yield tf_name, scene, input_args + ["--tf", tf_arg, "--range", "data", "--size", SIZE, "--quiet"] + list(extra)
 
 
+def write_report(path, report):
+    with open(path, "w") as f:
+        json.dump(report, f, indent=2)
+        f.write("\n")
+
+
 def run(command):
     return subprocess.run(command, check=True, capture_output=True, text=True).stdout
 
@@ -92,11 +98,8 @@ def main():
                            "particles_drawn": rendered["particles_drawn"]}
                     print(json.dumps(row), flush=True)
                     rows.append(row)
-    report = {"benchmark": "node particles: the TF at each particle against at its node",
-              "size": SIZE, "subpixel": 1, "density": "dual", "rows": rows}
-    with open(report_path, "w") as f:
-        json.dump(report, f, indent=2)
-        f.write("\n")
+    write_report(report_path, {"benchmark": "node particles: the TF at each particle against at its node",
+                               "size": SIZE, "subpixel": 1, "density": "dual", "rows": rows})
     return 0
 
 

@@ -35,6 +35,13 @@ Image BatchStatistics::mean() const {
   return image;
 }
 
+double BatchStatistics::variance(std::size_t at) const {
+  if (batches_ < 2) return 0.0;
+  const double n = batches_;
+  const double mean = sum_[at] / n;
+  return std::max(0.0, (sum_squares_[at] - n * mean * mean) / (n - 1.0));
+}
+
 double BatchStatistics::estimated_rmse() const {
   if (batches_ < 2) return std::numeric_limits<double>::infinity();
   const double n = batches_;
@@ -42,9 +49,7 @@ double BatchStatistics::estimated_rmse() const {
   std::size_t values = 0;
   for (std::size_t k = 0; k < sum_.size(); ++k) {
     if (k % 4 == 3) continue;  // alpha is not compared
-    const double mean = sum_[k] / n;
-    const double variance = std::max(0.0, (sum_squares_[k] - n * mean * mean) / (n - 1.0));
-    total += variance / n;
+    total += variance(k) / n;
     ++values;
   }
   return values == 0 ? 0.0 : std::sqrt(total / static_cast<double>(values));
@@ -56,15 +61,10 @@ ExactProbe BatchStatistics::choose_probe_pixels(int count, std::uint32_t seed) c
   if (pixels == 0 || count <= 0) return probe;
   // q_p = 1/2 (1 / N) + 1/2 (v_p / sum v), v_p the RGB mean of the batch variance.
   std::vector<double> cumulative(pixels);
-  const double n = batches_;
   double variance_sum = 0.0;
   for (std::size_t p = 0; p < pixels; ++p) {
     double v = 0.0;
-    for (int c = 0; c < 3 && batches_ > 1; ++c) {
-      const std::size_t at = p * 4 + c;
-      const double mean = sum_[at] / n;
-      v += std::max(0.0, (sum_squares_[at] - n * mean * mean) / (n - 1.0));
-    }
+    for (int c = 0; c < 3; ++c) v += variance(p * 4 + c);
     variance_sum += v;
     cumulative[p] = v;
   }
@@ -101,10 +101,9 @@ Result<ProbeError> BatchStatistics::probe_error(const ExactProbe& probe) const {
     const double w = probe.weights[k];
     for (int c = 0; c < 3; ++c) {
       const std::size_t at = static_cast<std::size_t>(p) * 4 + c;
-      const double mean = sum_[at] / n;
-      const double d = mean - probe.values[k][c];
+      const double d = sum_[at] / n - probe.values[k][c];
       square += w * d * d / 3.0;
-      if (batches_ > 1) noise += w * std::max(0.0, (sum_squares_[at] - n * mean * mean) / (n - 1.0)) / n / 3.0;
+      noise += w * variance(at) / n / 3.0;
     }
     sum += square;
     sum_squares += square * square;

@@ -55,6 +55,9 @@ class BatchStatistics {
   ExactProbe choose_probe_pixels(int count, std::uint32_t seed) const;
 
  private:
+  // The unbiased variance of the batch values of value `at` (0 with fewer than 2 batches).
+  double variance(std::size_t at) const;
+
   int batches_ = 0, width_ = 0, height_ = 0;
   std::vector<double> sum_, sum_squares_;  // RGBA
   std::vector<float> depth_;

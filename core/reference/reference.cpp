@@ -330,23 +330,16 @@ class ReferenceRay {
       const double s0 = scene_.values_[start] + glm::dot(g, ray_.origin - scene_.points_[start]);
       const double slope = glm::dot(g, ray_.direction);
       auto scalar_at = [s0, slope](double t) { return s0 + slope * t; };
-      double from = a;
+      splits_.clear();
       if (slope != 0.0) {
         const double sa = scalar_at(a), sb = scalar_at(b);
         const double lo = std::min(sa, sb), hi = std::max(sa, sb);
         auto first = std::upper_bound(breakpoints_.begin(), breakpoints_.end(), lo);
         auto last = std::lower_bound(breakpoints_.begin(), breakpoints_.end(), hi);
-        splits_.clear();
         for (auto it = first; it < last; ++it) splits_.push_back((*it - s0) / slope);
         if (slope < 0) std::reverse(splits_.begin(), splits_.end());
-        for (double t : splits_) {
-          if (t > from && t < b) {
-            integrate_piece(from, t, scalar_at);
-            from = t;
-          }
-        }
       }
-      integrate_piece(from, b, scalar_at);
+      integrate_between_splits(a, b, scalar_at);
       return;
     }
     const CellType type = scene_.types_[cell];
@@ -384,6 +377,12 @@ class ReferenceRay {
       s0 = s1;
     }
     std::sort(splits_.begin(), splits_.end());
+    integrate_between_splits(a, b, scalar_at);
+  }
+
+  // [a, b] integrated piece by piece between the ascending split points of splits_ inside it.
+  template <typename ScalarAt>
+  void integrate_between_splits(double a, double b, ScalarAt&& scalar_at) {
     double from = a;
     for (double t : splits_) {
       if (t > from && t < b) {

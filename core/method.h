@@ -4,6 +4,7 @@
 #pragma once
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <cstdint>
 
@@ -14,6 +15,8 @@ namespace pbvr::method {
 #define PBVR_SHARED inline
 #define PBVR_CONST inline constexpr
 using uint = std::uint32_t;
+// GLSL's findMSB: the index of the highest set bit, -1 for 0.
+inline int findMSB(uint x) { return std::bit_width(x) - 1; }
 
 namespace f32 {
 using pbvr_real = float;

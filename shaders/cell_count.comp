@@ -12,7 +12,8 @@
 layout(local_size_x = PBVR_WORKGROUP_SIZE) in;
 #include "params.glsl"
 layout(std430, binding = 1) readonly buffer Table { vec4 tf[]; };
-layout(std430, binding = 2) readonly buffer Moments { vec4 moments[]; };
+#define PBVR_SIGMA_BINDING 2
+#include "sigma_table.glsl"
 layout(push_constant) uniform Push { PassConstants pass; };
 // Reads the nodes, cells and connectivity, writes the counts.
 #include "arrays.glsl"
@@ -20,7 +21,6 @@ layout(push_constant) uniform Push { PassConstants pass; };
 
 NodeRecord node_at(uint i) { return node_record_at(i); }
 vec4 table_entry(uint i) { return tf[i]; }
-vec4 sigma_moment(uint k) { return moments[k]; }
 
 #include "shared/table_body.h"
 #include "shared/cell_particle_body.h"

@@ -21,7 +21,8 @@ layout(std430, binding = 1) readonly buffer Table { vec4 tf[]; };
 layout(std430, binding = 2) readonly buffer Dispatch { uint dispatch[4]; };
 layout(std430, binding = 3) buffer Samples { uint64_t samples[]; };
 layout(std430, binding = 4) buffer Counters { RenderCounters counters; };
-layout(std430, binding = 5) readonly buffer Moments { vec4 moments[]; };
+#define PBVR_SIGMA_BINDING 5
+#include "sigma_table.glsl"
 layout(push_constant) uniform Push { PassConstants pass; };
 #define PBVR_LARGE_BINDING 6
 // Reads the nodes, cells, connectivity, counts, prefixes, run offsets and cell keys.
@@ -30,7 +31,6 @@ layout(push_constant) uniform Push { PassConstants pass; };
 
 NodeRecord node_at(uint i) { return node_record_at(i); }
 vec4 table_entry(uint i) { return tf[i]; }
-vec4 sigma_moment(uint k) { return moments[k]; }
 
 #include "shared/table_body.h"
 #include "shared/cell_particle_body.h"

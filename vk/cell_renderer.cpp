@@ -74,7 +74,7 @@ core::Result<std::unique_ptr<CellRenderer>> CellRenderer::create(Device& device,
 }
 
 std::uint64_t CellRenderer::device_bytes() const {
-  std::uint64_t total = projector_->device_bytes() + dispatch_.bytes + moments_.bytes;
+  std::uint64_t total = projector_->device_bytes() + dispatch_.bytes + sigma_table_.bytes;
   for (const DeviceArray* a : {&nodes_, &cells_, &connectivity_, &counts_, &prefix_, &blocks_, &keys_}) total += a->bytes();
   return total;
 }
@@ -103,8 +103,8 @@ core::Status CellRenderer::count(const gpu::RenderParams& params, double* second
   const auto started = std::chrono::steady_clock::now();
   std::memcpy(projector_->params().mapped, &params, sizeof params);
   const auto& table = projector_->table();
-  PBVR_ASSIGN_OR_RETURN(moments_, device_buffer(projector_->device(), core::sigma_moments(table.entries, table.lo, table.hi, params.dt)));
-  const Buffer* buffers[] = {&projector_->params(), &projector_->table_buffer(), &moments_};
+  PBVR_ASSIGN_OR_RETURN(sigma_table_, device_buffer(projector_->device(), core::sigma_table(table.entries, table.lo, table.hi, params.dt)));
+  const Buffer* buffers[] = {&projector_->params(), &projector_->table_buffer(), &sigma_table_};
   gpu::PassConstants pass{};
   arrays_.fill(pass);
   // In chunks of cells, so that no submission runs long (kSubmitTimeout): a hexahedron costs
@@ -158,10 +158,10 @@ core::Result<core::Image> CellRenderer::render(const core::Camera& camera, const
     expected = most;
   }
   params.cell_radius = static_cast<float>(radius);
-  const Buffer* count_buffers[] = {&projector_->params(), &projector_->table_buffer(), &projector_->counters(), &moments_};
+  const Buffer* count_buffers[] = {&projector_->params(), &projector_->table_buffer(), &projector_->counters(), &sigma_table_};
   const Buffer* scan_buffers[] = {&dispatch_};
   const Buffer* generate_buffers[] = {&projector_->params(), &projector_->table_buffer(), &dispatch_, &projector_->samples(),
-                                      &projector_->counters(), &moments_, &projector_->large_queue()};
+                                      &projector_->counters(), &sigma_table_, &projector_->large_queue()};
   const auto cell_total = static_cast<std::uint32_t>(cell_count_);
   const auto runs = static_cast<std::uint32_t>((cell_count_ + PBVR_CELL_RUN - 1) / PBVR_CELL_RUN);
   Device& device = projector_->device();

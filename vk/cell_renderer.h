@@ -80,7 +80,7 @@ class CellRenderer {
   ComputePipeline count_, rep_count_, scan_blocks_, generate_;
   DeviceArray nodes_, cells_, connectivity_, counts_, prefix_, blocks_, keys_;
   ArrayTable arrays_;
-  Buffer dispatch_, moments_;
+  Buffer dispatch_, sigma_table_;
   std::uint64_t cell_count_ = 0;
   std::uint32_t cell_type_ = 0;  // the passes' specialisation: the cells' one VTK type, or 0
   bool cell_field_ = false;

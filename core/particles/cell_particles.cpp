@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstring>
 #include <numeric>
 
 #include <glm/geometric.hpp>
@@ -82,22 +83,54 @@ double jacobian_bound(CellType type, std::span<const glm::dvec3> p) {
   return std::abs(det_at(type, p, {0.25, 0.25, 0.25}));
 }
 
-std::vector<glm::vec4> sigma_moments(std::span<const glm::vec4> entries, double lo, double hi, double dt) {
+std::vector<glm::vec4> sigma_table(std::span<const glm::vec4> entries, double lo, double hi, double dt) {
   static constexpr double kX[8] = {0.0198550717512319, 0.1016667612931866, 0.2372337950418355, 0.4082826787521751,
                                    0.5917173212478249, 0.7627662049581645, 0.8983332387068134, 0.9801449282487681};
   static constexpr double kW[8] = {0.0506142681451881, 0.1111905172266872, 0.1568533229389436, 0.1813418916891810,
                                    0.1813418916891810, 0.1568533229389436, 0.1111905172266872, 0.0506142681451881};
-  std::vector<glm::vec4> out;
-  if (entries.size() < 2) return out;
-  const double width = (hi - lo) / static_cast<double>(entries.size() - 1);
-  for (std::size_t k = 0; k + 1 < entries.size(); ++k) {
+  if (entries.size() < 2) return {};
+  const auto n = static_cast<std::uint32_t>(entries.size() - 1);
+  std::vector<glm::vec4> out(method::f32::sigma_table_slots(n), glm::vec4(0.0f));
+  const double width = (hi - lo) / static_cast<double>(n);
+  std::vector<glm::dvec3> moments(n);
+  double total = 0.0;
+  for (std::uint32_t k = 0; k < n; ++k) {
     const double a0 = entries[k].a, a1 = entries[k + 1].a;
     glm::dvec3 m(0.0);
     for (int g = 0; g < 8; ++g) {
       const double sigma = method::f64::sigma_from_alpha(a0 + (a1 - a0) * kX[g], dt);
       m += kW[g] * sigma * glm::dvec3(1.0, kX[g], kX[g] * kX[g]);
     }
-    out.emplace_back(glm::vec3(m * width), static_cast<float>(method::f64::sigma_from_alpha(a0, dt)));
+    moments[k] = m * width;
+    total += moments[k].x;
+    out[1 + k] = glm::vec4(glm::vec3(moments[k]), static_cast<float>(method::f64::sigma_from_alpha(a0, dt)));
+  }
+  // The sparse table of the nodes' sigma.
+  const std::uint32_t levels = method::f32::sigma_levels(n);
+  for (std::uint32_t k = 0; k <= n; ++k) {
+    out[method::f32::sigma_levels_slot(n, 0) + k].x = static_cast<float>(method::f64::sigma_from_alpha(entries[k].a, dt));
+  }
+  for (std::uint32_t l = 1; l < levels; ++l) {
+    const std::uint32_t half = 1u << (l - 1);
+    for (std::uint32_t k = 0; k + 2 * half <= n + 1; ++k) {
+      out[method::f32::sigma_levels_slot(n, l) + k][l & 3] =
+          std::max(out[method::f32::sigma_levels_slot(n, l - 1) + k][(l - 1) & 3],
+                   out[method::f32::sigma_levels_slot(n, l - 1) + k + half][(l - 1) & 3]);
+    }
+  }
+  // Fixed point: the pass forms sums of at most 9 n^2 sum(m0) (cell_particle_body.h,
+  // whole_segments), kept below 2^62; m1, m2 <= m0.
+  const double nn = static_cast<double>(n) * n;
+  const double scale = total > 0.0 ? std::min(std::ldexp(1.0, 59) / (nn * total), 1e300) : 1.0;
+  out[0].x = static_cast<float>(1.0 / scale);
+  std::int64_t sums[6] = {};
+  for (std::uint32_t k = 0; k <= n; ++k) {
+    std::memcpy(&out[method::f32::sigma_prefix_slot(n, k)], sums, sizeof sums);
+    if (k == n) break;
+    const auto q0 = std::llround(moments[k].x * scale), q1 = std::llround(moments[k].y * scale), q2 = std::llround(moments[k].z * scale);
+    const std::int64_t kk = k;
+    const std::int64_t add[6] = {q0, kk * q0, kk * kk * q0, q1, kk * q1, q2};
+    for (int j = 0; j < 6; ++j) sums[j] += add[j];
   }
   return out;
 }

@@ -3,9 +3,11 @@
 #include <algorithm>
 #include <bit>
 #include <cmath>
+#include <cstring>
 #include <span>
 
 #include <glm/common.hpp>
+#include <glm/ext/vector_int2_sized.hpp>
 #include <glm/geometric.hpp>
 
 #include "core/method.h"
@@ -27,6 +29,8 @@ using std::floor;
 using std::max;
 using std::min;
 using pbvr_vec4 = glm::vec4;
+using i64vec2 = glm::i64vec2;
+using method::findMSB;
 using gpu::CellCount;
 using gpu::CellParticleRecord;
 using gpu::CellRecord;
@@ -42,7 +46,7 @@ struct Kernel {
   std::span<const CellParticleRecord> cells;
   std::span<const std::uint32_t> connectivity;
   std::span<const glm::vec4> table;
-  std::span<const glm::vec4> moments;
+  std::span<const glm::vec4> sigma_entries;  // core::sigma_table
   gpu::RenderParams params;
 
   NodeRecord node_at(uint i) const { return nodes[i]; }
@@ -51,7 +55,12 @@ struct Kernel {
   CellRecord cell_at(uint e) const { return node_cells[e]; }
   uint connectivity_at(uint k) const { return connectivity[k]; }
   pbvr_vec4 table_entry(uint i) const { return table[i]; }
-  pbvr_vec4 sigma_moment(uint k) const { return moments[k]; }
+  pbvr_vec4 sigma_slot(uint i) const { return sigma_entries[i]; }
+  i64vec2 sigma_wide(uint i) const {
+    i64vec2 v;
+    std::memcpy(&v, &sigma_entries[i], sizeof v);
+    return v;
+  }
 
 #define PBVR_SHARED
 #define PBVR_CONST static constexpr
@@ -106,8 +115,8 @@ bool NodeKernel::splat(const Particle& particle, std::uint32_t payload, std::ato
 }
 
 CellKernel::CellKernel(const CellParticles& mesh, const std::vector<glm::vec4>& table, const gpu::RenderParams& params)
-    : moments_(sigma_moments(table, params.table_lo, params.table_hi, params.dt)),
-      k_(std::make_unique<kernel::Kernel>(kernel::Kernel{mesh.nodes, {}, {}, mesh.cells, mesh.connectivity, table, moments_, params})),
+    : sigma_(sigma_table(table, params.table_lo, params.table_hi, params.dt)),
+      k_(std::make_unique<kernel::Kernel>(kernel::Kernel{mesh.nodes, {}, {}, mesh.cells, mesh.connectivity, table, sigma_, params})),
       keys_(mesh.keys) {}
 
 CellKernel::~CellKernel() = default;

@@ -69,7 +69,7 @@ class CellKernel {
   bool splat(glm::vec3 center, float scalar, std::atomic<std::uint64_t>* samples) const;
 
  private:
-  std::vector<glm::vec4> moments_;
+  std::vector<glm::vec4> sigma_;
   std::unique_ptr<kernel::Kernel> k_;
   std::span<const std::uint32_t> keys_;
 };

@@ -48,3 +48,8 @@ target_compile_definitions(pbvr_bench_raster PRIVATE PBVR_DATA_DIR="${PBVR_DATA_
 add_executable(pbvr_bench_scale scale_bench.cpp)
 pbvr_target(pbvr_bench_scale)
 target_link_libraries(pbvr_bench_scale PRIVATE pbvr_bench_util pbvr_vk)
+
+# The benchmark box as a .vtu, for other renderers' harnesses (kvs_side_by_side.py).
+add_executable(pbvr_bench_box write_box.cpp)
+pbvr_target(pbvr_bench_box)
+target_link_libraries(pbvr_bench_box PRIVATE pbvr_bench_util)

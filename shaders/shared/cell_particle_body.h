@@ -1,7 +1,8 @@
 // Process 2, cell particles (docs/method.md §4; patent claims 4, 5), shared by C++ and GLSL: the
 // expected count of a cell, its particles' positions under the three samplers, and the scalar
 // there. Needs in scope: `params`, node_at(i) (position and scalar), cell_record(e),
-// connectivity_at(k) and table_body.h. No include guard.
+// connectivity_at(k), the sigma table's sigma_slot(i) and sigma_wide(i) (vec4 and int64 pair
+// i) and table_body.h. No include guard.
 //
 // Densities: rho(S) = sigma(S) / (pi r^2) (§4 step 2), so the count pass integrates sigma alone
 // (radius-free) and the generation divides by pi r^2: N_E = (integral of sigma over E) / (pi r^2).
@@ -186,58 +187,131 @@ PBVR_SHARED pbvr_vec3 cell_particle_position(CellNodes c, CellParticleRecord rec
 // its own size, more where a TF control point crosses the cell.
 PBVR_CONST pbvr_real kGaussNode = pbvr_real(0.7745966692414834);  // sqrt(3/5)
 
-PBVR_SHARED pbvr_real omega(pbvr_real s, pbvr_real a, pbvr_real b) { return b > a ? (s - a) / (b - a) : pbvr_real(0.0); }
+// One piece of the quadratic B-spline N with knots t0 <= t1 <= t2 <= t3, on its knot interval
+// [a, b]: N(s) = c0 + x (c1 + x c2), x = s - a. Built once per piece (knot_piece), so that the
+// Gauss points and the runs of whole segments evaluate it by Horner's rule (piece_at(q, x)).
+struct KnotPiece {
+  pbvr_real a;
+  pbvr_real c0;
+  pbvr_real c1;
+  pbvr_real c2;
+};
 
-// The normalised quadratic B-spline with knots t0 <= t1 <= t2 <= t3, inside knot interval j.
-PBVR_SHARED pbvr_real bspline2(pbvr_real s, pbvr_real t0, pbvr_real t1, pbvr_real t2, pbvr_real t3, int j) {
-  pbvr_real n00 = j == 0 ? pbvr_real(1.0) : pbvr_real(0.0);
-  pbvr_real n10 = j == 1 ? pbvr_real(1.0) : pbvr_real(0.0);
-  pbvr_real n20 = j == 2 ? pbvr_real(1.0) : pbvr_real(0.0);
-  pbvr_real n01 = omega(s, t0, t1) * n00 + (pbvr_real(1.0) - omega(s, t1, t2)) * n10;
-  pbvr_real n11 = omega(s, t1, t2) * n10 + (pbvr_real(1.0) - omega(s, t2, t3)) * n20;
-  return omega(s, t0, t2) * n01 + (pbvr_real(1.0) - omega(s, t1, t3)) * n11;
+// Piece j of N (its interval of positive width: every divisor below is at least that width).
+PBVR_SHARED KnotPiece knot_piece(pbvr_real t0, pbvr_real t1, pbvr_real t2, pbvr_real t3, int j) {
+  KnotPiece q;
+  if (j == 0) {  // (s - t0)^2 / ((t2 - t0) (t1 - t0))
+    q.a = t0;
+    q.c0 = pbvr_real(0.0);
+    q.c1 = pbvr_real(0.0);
+    q.c2 = pbvr_real(1.0) / ((t2 - t0) * (t1 - t0));
+  } else if (j == 1) {  // (s - t0) (t2 - s) / ((t2 - t0) w) + (t3 - s) (s - t1) / ((t3 - t1) w), w = t2 - t1
+    pbvr_real w = t2 - t1;
+    q.a = t1;
+    q.c0 = (t1 - t0) / (t2 - t0);
+    q.c1 = (w - (t1 - t0)) / ((t2 - t0) * w) + pbvr_real(1.0) / w;
+    q.c2 = -pbvr_real(1.0) / ((t2 - t0) * w) - pbvr_real(1.0) / ((t3 - t1) * w);
+  } else {  // (t3 - s)^2 / ((t3 - t1) (t3 - t2))
+    pbvr_real d = t3 - t2;
+    q.a = t2;
+    q.c0 = d / (t3 - t1);
+    q.c1 = -pbvr_real(2.0) / (t3 - t1);
+    q.c2 = pbvr_real(1.0) / ((t3 - t1) * d);
+  }
+  return q;
 }
+
+PBVR_SHARED pbvr_real piece_at(KnotPiece q, pbvr_real x) { return q.c0 + x * (q.c1 + x * q.c2); }
 
 // Table node k's scalar.
 PBVR_SHARED pbvr_real table_node(uint k) {
   return params.table_lo + (params.table_hi - params.table_lo) * pbvr_real(k) / pbvr_real(params.table_size - 1u);
 }
 
-// max sigma over [lo, hi]: at the ends or at a table node inside (alpha is linear between nodes).
+// max sigma over [lo, hi]: at the ends or at a table node inside (alpha is linear between nodes),
+// those from the sigma table's sparse levels: two reads whatever the number of nodes.
 PBVR_SHARED pbvr_real sigma_max_over(pbvr_real lo, pbvr_real hi) {
   pbvr_real m = max(sigma_at(lo), sigma_at(hi));
   pbvr_real span = params.table_hi - params.table_lo;
   if (!(span > pbvr_real(0.0))) return m;
-  pbvr_real last = pbvr_real(params.table_size - 1u);
+  uint n = params.table_size - 1u;
+  pbvr_real last = pbvr_real(n);
   int k0 = int(ceil(clamp((lo - params.table_lo) / span, pbvr_real(0.0), pbvr_real(1.0)) * last));
   int k1 = int(floor(clamp((hi - params.table_lo) / span, pbvr_real(0.0), pbvr_real(1.0)) * last));
-  for (int k = k0; k <= k1; ++k) m = max(m, sigma_moment(uint(min(k, int(params.table_size) - 2))).w);
-  if (k1 >= int(params.table_size) - 1) m = max(m, sigma_at(params.table_hi));
-  return m;
+  if (k1 < k0) return m;
+  uint level = uint(findMSB(uint(k1 - k0 + 1)));
+  uint slot = sigma_levels_slot(n, level);
+  uint c = level & 3u;
+  return max(m, max(sigma_slot(slot + uint(k0))[c], sigma_slot(slot + uint(k1) + 1u - (1u << level))[c]));
 }
 
-// 3-point Gauss-Legendre of sigma(s) times the B-spline piece j over [from, to].
-PBVR_SHARED pbvr_real gauss_piece(pbvr_real from, pbvr_real to, pbvr_real t0, pbvr_real t1, pbvr_real t2, pbvr_real t3, int j) {
-  pbvr_real mid = pbvr_real(0.5) * (from + to);
-  pbvr_real half_width = pbvr_real(0.5) * (to - from);
-  pbvr_real sl = mid - kGaussNode * half_width;
-  pbvr_real sr = mid + kGaussNode * half_width;
-  return half_width * (pbvr_real(5.0 / 9.0) * sigma_at(sl) * bspline2(sl, t0, t1, t2, t3, j) +
-                       pbvr_real(8.0 / 9.0) * sigma_at(mid) * bspline2(mid, t0, t1, t2, t3, j) +
-                       pbvr_real(5.0 / 9.0) * sigma_at(sr) * bspline2(sr, t0, t1, t2, t3, j));
+// Integral of sigma(s) q(s) ds over [from, to] inside table segment k, where alpha is linear:
+// 3-point Gauss-Legendre, alpha interpolated between the segment's two entries (as tf_lookup
+// does), so each piece reads the table twice.
+PBVR_SHARED pbvr_real segment_piece(pbvr_real from, pbvr_real to, KnotPiece q, int k) {
+  if (!(to > from)) return pbvr_real(0.0);
+  pbvr_real a0 = table_entry(uint(k)).w;
+  pbvr_real a1 = table_entry(uint(k + 1)).w;
+  pbvr_real per_s = pbvr_real(params.table_size - 1u) / (params.table_hi - params.table_lo);
+  // The Gauss points in x = s - q.a (a cell's scalar range may be far narrower than the float
+  // spacing of s allows to place them), the table coordinate from the segment's start.
+  pbvr_real start = (q.a - table_node(uint(k))) * per_s;
+  pbvr_real u = from - q.a;
+  pbvr_real v = to - q.a;
+  pbvr_real mid = pbvr_real(0.5) * (u + v);
+  pbvr_real half_width = pbvr_real(0.5) * (v - u);
+  pbvr_real xl = mid - kGaussNode * half_width;
+  pbvr_real xr = mid + kGaussNode * half_width;
+  pbvr_real gl = sigma_from_alpha(mix(a0, a1, start + xl * per_s), params.dt);
+  pbvr_real gm = sigma_from_alpha(mix(a0, a1, start + mid * per_s), params.dt);
+  pbvr_real gr = sigma_from_alpha(mix(a0, a1, start + xr * per_s), params.dt);
+  return half_width * (pbvr_real(5.0 / 9.0) * gl * piece_at(q, xl) +
+                       pbvr_real(8.0 / 9.0) * gm * piece_at(q, mid) +
+                       pbvr_real(5.0 / 9.0) * gr * piece_at(q, xr));
 }
 
-// Integral of sigma(s) f(s) ds over [from, to] inside one knot interval j, where sigma is
-// constant (outside the table's range) or the whole of [from, to] lies in one table segment.
-PBVR_SHARED pbvr_real direct_piece(pbvr_real from, pbvr_real to, pbvr_real t0, pbvr_real t1, pbvr_real t2, pbvr_real t3, int j) {
-  return to > from ? gauss_piece(from, to, t0, t1, t2, t3, j) : pbvr_real(0.0);
+// Integral of sigma q(s) ds over [from, to] for a constant sigma (outside the table's range):
+// q's integral in closed form.
+PBVR_SHARED pbvr_real constant_piece(pbvr_real from, pbvr_real to, KnotPiece q, pbvr_real sigma) {
+  if (!(to > from)) return pbvr_real(0.0);
+  pbvr_real u = from - q.a;
+  pbvr_real v = to - q.a;
+  return sigma * ((v - u) * q.c0 + pbvr_real(0.5) * (v * v - u * u) * q.c1 + (v * v * v - u * u * u) * q.c2 / pbvr_real(3.0));
+}
+
+// Integral of sigma(s) q(s) ds over the whole table segments [ka, kb) inside q's knot interval,
+// q a quadratic: q = f0 + e1 u + e2 u^2 in u = t / d, t = (s -
+// s_ka) / h the position in segments from node ka, d = kb - ka. The moments of sigma t^m over the
+// run are differences of the sigma table's fixed-point prefix sums, exact in integers: with k the
+// segment and w its local coordinate, t = k - ka + w.
+PBVR_SHARED pbvr_real whole_segments(int ka, int kb, KnotPiece q) {
+  if (kb <= ka) return pbvr_real(0.0);
+  uint n = params.table_size - 1u;
+  pbvr_real x0 = table_node(uint(ka));
+  pbvr_real x1 = table_node(uint(kb));
+  pbvr_real f0 = piece_at(q, x0 - q.a);
+  pbvr_real fm = piece_at(q, pbvr_real(0.5) * (x0 + x1) - q.a);
+  pbvr_real f1 = piece_at(q, x1 - q.a);
+  pbvr_real e2 = pbvr_real(2.0) * (f0 - pbvr_real(2.0) * fm + f1);
+  pbvr_real e1 = f1 - f0 - e2;
+  pbvr_real d = pbvr_real(kb - ka);
+  uint lo = sigma_prefix_slot(n, uint(ka));
+  uint hi = sigma_prefix_slot(n, uint(kb));
+  i64vec2 a0a1 = sigma_wide(hi) - sigma_wide(lo);       // m0, k m0
+  i64vec2 a2b0 = sigma_wide(hi + 1u) - sigma_wide(lo + 1u);  // k^2 m0, m1
+  i64vec2 b1c0 = sigma_wide(hi + 2u) - sigma_wide(lo + 2u);  // k m1, m2
+  int64_t k = int64_t(ka);
+  int64_t s0 = a0a1.x;
+  int64_t s1 = a0a1.y - k * a0a1.x + a2b0.y;
+  int64_t s2 = a2b0.x - int64_t(2) * k * a0a1.y + k * k * a0a1.x + int64_t(2) * (b1c0.x - k * a2b0.y) + b1c0.y;
+  return sigma_slot(0u).x * (f0 * pbvr_real(s0) + e1 / d * pbvr_real(s1) + e2 / (d * d) * pbvr_real(s2));
 }
 
 PBVR_SHARED pbvr_real tet_sigma_integral(pbvr_real t0, pbvr_real t1, pbvr_real t2, pbvr_real t3) {
   // Integral of sigma(s) f(s) ds, f = 3 N(s) / (t3 - t0) the density of S. Per knot interval:
-  // Gauss-Legendre on the partial table segments at its ends (and outside the table, where alpha
-  // is constant), and on every whole segment in between the segment's precomputed moments of
-  // sigma times the quadratic f there (exact: f is quadratic on a knot interval).
+  // outside the table (constant alpha) in closed form, Gauss-Legendre on the partial table
+  // segments at its ends, and on the whole segments in between the sigma table's prefix sums
+  // (whole_segments: six reads whatever the number of segments).
   pbvr_real span = params.table_hi - params.table_lo;
   pbvr_real last = pbvr_real(params.table_size - 1u);
   pbvr_real total = pbvr_real(0.0);
@@ -245,36 +319,26 @@ PBVR_SHARED pbvr_real tet_sigma_integral(pbvr_real t0, pbvr_real t1, pbvr_real t
     pbvr_real a = j == 0 ? t0 : (j == 1 ? t1 : t2);
     pbvr_real b = j == 0 ? t1 : (j == 1 ? t2 : t3);
     if (!(b > a)) continue;
-    if (!(span > pbvr_real(0.0)) || !(b > params.table_lo) || !(a < params.table_hi)) {
-      total += direct_piece(a, b, t0, t1, t2, t3, j);
+    KnotPiece q = knot_piece(t0, t1, t2, t3, j);
+    if (!(span > pbvr_real(0.0))) {
+      total += constant_piece(a, b, q, sigma_at(a));
       continue;
     }
     // Below and above the table: constant alpha.
-    total += direct_piece(a, min(b, params.table_lo), t0, t1, t2, t3, j);
-    total += direct_piece(max(a, params.table_hi), b, t0, t1, t2, t3, j);
+    total += constant_piece(a, min(b, params.table_lo), q, sigma_at(params.table_lo));
+    total += constant_piece(max(a, params.table_hi), b, q, sigma_at(params.table_hi));
     pbvr_real from = max(a, params.table_lo);
     pbvr_real to = min(b, params.table_hi);
+    if (!(to > from)) continue;
     int first = min(int(floor((from - params.table_lo) / span * last)), int(params.table_size) - 2);
     int final_segment = min(int(floor((to - params.table_lo) / span * last)), int(params.table_size) - 2);
     if (first == final_segment) {
-      total += direct_piece(from, to, t0, t1, t2, t3, j);
+      total += segment_piece(from, to, q, first);
       continue;
     }
-    total += direct_piece(from, table_node(uint(first + 1)), t0, t1, t2, t3, j);
-    total += direct_piece(table_node(uint(final_segment)), to, t0, t1, t2, t3, j);
-    pbvr_real f_left = bspline2(table_node(uint(first + 1)), t0, t1, t2, t3, j);
-    for (int k = first + 1; k < final_segment; ++k) {
-      pbvr_real x0 = table_node(uint(k));
-      pbvr_real x1 = table_node(uint(k + 1));
-      pbvr_real f_mid = bspline2(pbvr_real(0.5) * (x0 + x1), t0, t1, t2, t3, j);
-      pbvr_real f_right = bspline2(x1, t0, t1, t2, t3, j);
-      // f on the segment as e0 + e1 w + e2 w^2, w in [0, 1].
-      pbvr_real e2 = pbvr_real(2.0) * (f_left - pbvr_real(2.0) * f_mid + f_right);
-      pbvr_real e1 = f_right - f_left - e2;
-      pbvr_vec4 m = sigma_moment(uint(k));
-      total += f_left * m.x + e1 * m.y + e2 * m.z;
-      f_left = f_right;
-    }
+    total += segment_piece(from, table_node(uint(first + 1)), q, first);
+    total += segment_piece(table_node(uint(final_segment)), to, q, final_segment);
+    total += whole_segments(first + 1, final_segment, q);
   }
   return total * pbvr_real(3.0) / (t3 - t0);
 }

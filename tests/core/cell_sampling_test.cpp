@@ -5,12 +5,14 @@
 // pass integrates sigma exactly. References are independent high-order quadratures in double.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <functional>
 
 #include <glm/geometric.hpp>
 
 #include "core/geometry/cell_map.h"
+#include "core/method.h"
 #include "core/particles/cell_particles.h"
 #include "core/particles/render_params.h"
 #include "core/particles/splat_cpu.h"
@@ -185,6 +187,64 @@ TEST(CellSampling, CountIsTheIntegralOfSigma) {
     double top = 0;
     for (const auto& p : c.points) top = std::max(top, p.x);
     EXPECT_NEAR(count.sigma_max, s.sigma(top), 1e-4 * count.sigma_max) << c.name;
+  }
+}
+
+// The count of a tetrahedron takes the whole table segments its scalar range covers from the sigma
+// table's prefix sums and its maximum from the sparse levels (two reads each, whatever their
+// number): against the integral and the maximum of the table's own sigma, for an oscillating TF
+// tabulated at 2 to 8192 entries (so the cell spans 0 to 8000 whole segments), and for a
+// scalar range narrower than one segment.
+TEST(CellSampling, CountIsExactWhateverTheTableSize) {
+  const Case tet = cases()[0];
+  TransferFunction tf;
+  tf.colors = {{0, {1, 1, 1}}, {1.3, {1, 1, 1}}};
+  for (int k = 0; k <= 40; ++k) tf.opacity.push_back({1.3 * k / 40.0, 0.45 + 0.4 * std::sin(1.7 * k), 0.5, 0});
+  for (const int size : {2, 64, 1024, 8192}) {
+    for (const double width : {1.0, 0.01, 1e-4}) {
+      CellSetup s(tet, 0);
+      Case c = tet;
+      for (auto& p : c.points) p *= width;
+      s.mesh = *build_cell_particles(test::single_cell(c.type, c.points).view(), [&] {
+        ScalarField f;
+        for (const auto& p : c.points) f.values.push_back(0.3 + p.x);
+        return f;
+      }());
+      s.table = tabulate(tf, size);
+      ParticleSettings settings;
+      settings.dt = s.dt;
+      s.params = render_params(Camera{}, s.table, settings);
+      const CellKernel k(s.mesh, s.table.entries, s.params);
+      const gpu::CellCount count = k.count(0);
+      const auto sigma = [&](double v) { return method::f64::sigma_from_alpha(s.table.lookup(v).a, s.dt); };
+      // S = 0.3 + x on the tetrahedron of edge `width`: the volume fraction at x is 3 (1 - x /
+      // width)^2 / width, integrated in double between table nodes (sigma is smooth there).
+      static constexpr double kX[8] = {0.0198550717512319, 0.1016667612931866, 0.2372337950418355, 0.4082826787521751,
+                                       0.5917173212478249, 0.7627662049581645, 0.8983332387068134, 0.9801449282487681};
+      static constexpr double kW[8] = {0.0506142681451881, 0.1111905172266872, 0.1568533229389436, 0.1813418916891810,
+                                       0.1813418916891810, 0.1568533229389436, 0.1111905172266872, 0.0506142681451881};
+      std::vector<double> cuts = {0.0, width};
+      for (int e = 0; e < size; ++e) {
+        const double x = s.table.lo + (s.table.hi - s.table.lo) * e / (size - 1) - 0.3;
+        if (x > 0 && x < width) cuts.push_back(x);
+      }
+      std::sort(cuts.begin(), cuts.end());
+      double exact = 0;
+      for (std::size_t i = 0; i + 1 < cuts.size(); ++i) {
+        for (int g = 0; g < 8; ++g) {
+          const double x = cuts[i] + (cuts[i + 1] - cuts[i]) * kX[g];
+          exact += kW[g] * (cuts[i + 1] - cuts[i]) * 3 * (1 - x / width) * (1 - x / width) / width * sigma(0.3 + x);
+        }
+      }
+      exact *= width * width * width / 6;
+      EXPECT_NEAR(count.sigma_volume / exact, 1.0, 2e-5) << size << " entries, width " << width;
+      double top = std::max(sigma(0.3), sigma(0.3 + width));
+      for (int e = 0; e < size; ++e) {
+        const double at = s.table.lo + (s.table.hi - s.table.lo) * e / (size - 1);
+        if (at >= 0.3 && at <= 0.3 + width) top = std::max(top, sigma(at));
+      }
+      EXPECT_NEAR(count.sigma_max, top, 1e-5 * top) << size << " entries, width " << width;
+    }
   }
 }
 

@@ -8,7 +8,7 @@ that both draw the same particles per repetition (KVS's count scales as 1 / pixe
 turn (KVS, KVS with OpenMP, pbvr), each after the machine is seen quiet (over 90 % idle for a
 second), each applying the TF three times; a TF change is the median of applications 1 and 2.
 
-    examples/bench/kvs_side_by_side.py BUILD_BIN_DIR KVS_BUILD_DIR OUT_PREFIX [--rounds N]
+    examples/bench/kvs_side_by_side.py BUILD_BIN_DIR KVS_BUILD_DIR OUT_PREFIX [--rounds N] [--repetitions 16,64]
 
 KVS_BUILD_DIR holds kvs_bench and kvs_bench_omp (../shared/peers/kvs/build.sh). Writes
 OUT_PREFIX.json and OUT_PREFIX.md (refuses to overwrite them). Standard library only.
@@ -25,7 +25,7 @@ import time
 
 SIZE = 512
 DT = 0.5
-CONFIGS = [("metropolis", 16), ("uniform", 16), ("metropolis", 64), ("uniform", 64)]
+SAMPLERS = ("metropolis", "uniform")
 
 
 def kvs_default_tf(path):
@@ -95,10 +95,14 @@ def pbvr(binary, mesh, tf, work, mode, r, sampler=None, radius=None):
 
 def main():
     args = sys.argv[1:]
-    rounds = 1
+    rounds, repetitions = 1, [16, 64]
     if "--rounds" in args:
         i = args.index("--rounds")
         rounds = int(args[i + 1])
+        del args[i:i + 2]
+    if "--repetitions" in args:
+        i = args.index("--repetitions")
+        repetitions = [int(x) for x in args[i + 1].split(",")]
         del args[i:i + 2]
     if len(args) != 3:
         print(__doc__)
@@ -116,7 +120,7 @@ def main():
         mesh, tf = os.path.join(work, "box40.vtu"), os.path.join(work, "kvs_default.json")
         run([os.path.join(bin_dir, "pbvr_bench_box"), mesh, "--unit-cells"])
         kvs_default_tf(tf)
-        for sampler, r in CONFIGS:
+        for sampler, r in [(sampler, r) for r in repetitions for sampler in SAMPLERS]:
             samples = {"kvs": [], "kvs_openmp": [], "pbvr": []}
             radius = None
             for _ in range(rounds):
@@ -135,7 +139,7 @@ def main():
             row["kvs_openmp_over_pbvr"] = row["kvs_openmp"]["tf_change_s"] / row["pbvr"]["tf_change_s"]
             print(json.dumps(row), flush=True)
             rows.append(row)
-        for r in (16, 64):  # the node mode against KVS's cell modes at the same R
+        for r in repetitions:  # the node mode against KVS's cell modes at the same R
             runs = [dict(pbvr(pbvr_bin, mesh, tf, work, "node", r), idle=wait_quiet()) for _ in range(rounds)]
             row = {"mode": "node", "R": r, "pbvr": {key: statistics.median(x[key] for x in runs) for key in runs[0]}}
             print(json.dumps(row), flush=True)

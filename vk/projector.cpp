@@ -385,6 +385,7 @@ void Projector::fill_stats(const Run& run, RenderStats& stats) const {
   stats.capped = totals.capped;
   stats.culled = totals.culled;
   stats.skipped_alpha = totals.skipped_alpha;
+  stats.samples_tested = totals.samples_tested;
   stats.large = run.large_total;
   stats.pass_reruns = run.reruns;
   stats.passes = run.passes;

@@ -67,6 +67,7 @@ struct RenderOptions : core::ParticleSettings {
 
 struct RenderStats {
   std::uint64_t drawn = 0, capped = 0, culled = 0, skipped_alpha = 0;
+  std::uint64_t samples_tested = 0;  // footprint samples tested for coverage (inline and large)
   std::uint64_t large = 0;  // of the drawn, splatted by a workgroup each (large_splat.comp)
   int pass_reruns = 0;      // passes run again after enlarging the queue of large particles
   int passes = 0;

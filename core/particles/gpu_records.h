@@ -23,7 +23,7 @@ static_assert(sizeof(vec3) == 12 && offsetof(RenderParams, forward) == 16 && off
 static_assert(sizeof(CellParticleRecord) == 24);
 static_assert(sizeof(CellCount) == 16);
 static_assert(offsetof(PassConstants, arrays) == 24 && sizeof(PassConstants) == 24 + 8 * PBVR_ARRAY_SLOTS);
-static_assert(offsetof(RenderCounters, large) == 32 && sizeof(RenderCounters) == 40);  // std430: 8-byte aligned
+static_assert(offsetof(RenderCounters, large) == 40 && sizeof(RenderCounters) == 48);  // std430: 8-byte aligned
 static_assert(sizeof(LargeParticle) == 32);
 
 }  // namespace pbvr::gpu

@@ -91,9 +91,10 @@ std::optional<Particle> NodeKernel::particle(std::uint32_t node, std::uint32_t r
 namespace {
 
 // splat.glsl on the host: the footprint, then an atomic min of (depth, payload) per covered sample.
-bool splat_into(kernel::Kernel& k, glm::vec3 center, float radius, std::uint32_t payload, std::atomic<std::uint64_t>* samples) {
+std::optional<std::uint64_t> splat_into(kernel::Kernel& k, glm::vec3 center, float radius, std::uint32_t payload,
+                                        std::atomic<std::uint64_t>* samples) {
   const auto f = k.footprint(center, radius);
-  if (f.culled) return false;
+  if (f.culled) return std::nullopt;
   const std::uint64_t value = (std::uint64_t{std::bit_cast<std::uint32_t>(f.depth)} << 32) | payload;
   const std::size_t row = std::size_t{k.params.width} * k.params.subpixel;
   for (int y = f.y0; y <= f.y1; ++y) {
@@ -105,12 +106,12 @@ bool splat_into(kernel::Kernel& k, glm::vec3 center, float radius, std::uint32_t
       }
     }
   }
-  return true;
+  return f.x0 <= f.x1 && f.y0 <= f.y1 ? std::uint64_t(f.x1 - f.x0 + 1) * std::uint64_t(f.y1 - f.y0 + 1) : 0;
 }
 
 }  // namespace
 
-bool NodeKernel::splat(const Particle& particle, std::uint32_t payload, std::atomic<std::uint64_t>* samples) const {
+std::optional<std::uint64_t> NodeKernel::splat(const Particle& particle, std::uint32_t payload, std::atomic<std::uint64_t>* samples) const {
   return splat_into(*k_, particle.center, particle.radius, payload, samples);
 }
 
@@ -139,7 +140,7 @@ glm::vec4 device_tf_lookup(const std::vector<glm::vec4>& table, const gpu::Rende
   return k.tf_lookup(scalar);
 }
 
-bool CellKernel::splat(glm::vec3 center, float scalar, std::atomic<std::uint64_t>* samples) const {
+std::optional<std::uint64_t> CellKernel::splat(glm::vec3 center, float scalar, std::atomic<std::uint64_t>* samples) const {
   return splat_into(*k_, center, k_->params.cell_radius, k_->pack_color(glm::vec3(k_->tf_lookup(scalar))), samples);
 }
 

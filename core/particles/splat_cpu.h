@@ -42,8 +42,9 @@ class NodeKernel {
   std::optional<Particle> particle(std::uint32_t node, std::uint32_t repetition) const;
 
   // Splats a particle into one repetition's samples (W L x H L packed depth/payload values)
-  // with an atomic min, as splat.glsl does; false when it was culled.
-  bool splat(const Particle& particle, std::uint32_t payload, std::atomic<std::uint64_t>* samples) const;
+  // with an atomic min, as splat.glsl does: the footprint's samples tested, nullopt when it was
+  // culled.
+  std::optional<std::uint64_t> splat(const Particle& particle, std::uint32_t payload, std::atomic<std::uint64_t>* samples) const;
 
  private:
   std::unique_ptr<kernel::Kernel> k_;
@@ -66,7 +67,7 @@ class CellKernel {
                                        std::uint32_t index) const;
   // Splats a particle (radius params.cell_radius, the TF colour of `scalar`) as cell_generate.comp
   // does; false when it was culled.
-  bool splat(glm::vec3 center, float scalar, std::atomic<std::uint64_t>* samples) const;
+  std::optional<std::uint64_t> splat(glm::vec3 center, float scalar, std::atomic<std::uint64_t>* samples) const;
 
  private:
   std::vector<glm::vec4> sigma_;

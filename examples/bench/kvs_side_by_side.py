@@ -90,7 +90,13 @@ def pbvr(binary, mesh, tf, work, mode, r, sampler=None, radius=None):
     return {"tf_change_s": statistics.median(total),
             "count_s": statistics.median(x.get("count_s", 0.0) for x in renders),
             "projection_s": statistics.median(x["projection_s"] for x in renders),
-            "particles_per_repetition": renders[0]["particles_drawn"] / r}
+            "particles_per_repetition": renders[0]["particles_drawn"] / r,
+            "particles_per_s": statistics.median(x["particles_per_s"] for x in renders),
+            "samples_tested_per_s": statistics.median(x["samples_tested_per_s"] for x in renders)}
+
+
+def rates(p):
+    return f"{p['particles_per_s'] / 1e6:.1f}, {p['samples_tested_per_s'] / 1e6:.0f}"
 
 
 def main():
@@ -153,18 +159,19 @@ def main():
     with open(outputs[1], "w") as f:
         f.write(f"# pbvr against KVS, side by side\n\nBenchmark box (384,000 tets), KVS's default TF, dt = {DT}, "
                 f"{SIZE}x{SIZE}, L = 1, medians of {rounds} round(s); seconds per TF change.\n\n")
-        f.write("| mode | R | particles / repetition | KVS | KVS OpenMP | pbvr | pbvr count | KVS / pbvr | KVS OpenMP / pbvr |\n")
-        f.write("|---|---|---|---|---|---|---|---|---|\n")
+        f.write("| mode | R | particles / repetition | KVS | KVS OpenMP | pbvr | pbvr count | KVS / pbvr | KVS OpenMP / pbvr "
+                "| pbvr Mparticles/s, Msamples tested/s |\n")
+        f.write("|---|---|---|---|---|---|---|---|---|---|\n")
         for row in rows:
             p = row["pbvr"]
             if "kvs" in row:
                 f.write(f"| {row['mode']} | {row['R']} | {row['kvs']['particles_per_repetition']:,.0f} (pbvr "
                         f"{p['particles_per_repetition']:,.0f}) | {row['kvs']['tf_change_s']:.2f} | "
                         f"{row['kvs_openmp']['tf_change_s']:.2f} | {p['tf_change_s']:.2f} | {p['count_s']:.2f} | "
-                        f"{row['kvs_over_pbvr']:.2f} | {row['kvs_openmp_over_pbvr']:.2f} |\n")
+                        f"{row['kvs_over_pbvr']:.2f} | {row['kvs_openmp_over_pbvr']:.2f} | {rates(p)} |\n")
             else:
                 f.write(f"| node | {row['R']} | {p['particles_per_repetition']:,.0f} (nodes drawn) | | | "
-                        f"{p['tf_change_s']:.3f} | | | |\n")
+                        f"{p['tf_change_s']:.3f} | | | | {rates(p)} |\n")
     print(f"wrote {outputs[0]} and {outputs[1]}", file=sys.stderr)
     return 0
 

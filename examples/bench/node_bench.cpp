@@ -77,7 +77,9 @@ nlohmann::json run_scene(vk::Device& device, const std::string& name, core::Mesh
       });
       nlohmann::json row = {{"density", dname}, {"repetitions", r}, {"psnr_db", psnr}, {"initial_draw_s", initial_s},
                             {"tf_change", change.to_json()}, {"particles", stats.drawn},
-                            {"particles_per_s", static_cast<double>(stats.drawn) / change.median()}};
+                            {"particles_per_s", static_cast<double>(stats.drawn) / change.median()},
+                            {"samples_tested", stats.samples_tested},
+                            {"samples_tested_per_s", static_cast<double>(stats.samples_tested) / change.median()}};
       std::cerr << "  " << dname << " R=" << r << ": PSNR " << psnr << " dB, initial " << initial_s << " s, TF change "
                 << change.median() << " s\n";
       out["runs"].push_back(row);

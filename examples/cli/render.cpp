@@ -59,7 +59,11 @@ nlohmann::json stats_json(const vk::RenderStats& stats) {
           {"particles_capped", stats.capped},       {"particles_culled", stats.culled},
           {"skipped_alpha_zero", stats.skipped_alpha}, {"repetitions", stats.repetitions},
           {"passes", stats.passes},                 {"particles_large", stats.large},
-          {"pass_reruns", stats.pass_reruns},       {"bands_per_pass", stats.bands}};
+          {"pass_reruns", stats.pass_reruns},       {"bands_per_pass", stats.bands},
+          {"samples_tested", stats.samples_tested},
+          // The splat's throughput both ways: particles alone hide how large they are.
+          {"particles_per_s", stats.projection_s > 0.0 ? static_cast<double>(stats.drawn) / stats.projection_s : 0.0},
+          {"samples_tested_per_s", stats.projection_s > 0.0 ? static_cast<double>(stats.samples_tested) / stats.projection_s : 0.0}};
 }
 
 // What the loop over TFs needs of a mode: upload a table, render one image (filling its report).
@@ -466,7 +470,7 @@ core::Result<core::Image> render_tf(RenderRequest& request, const Scene& scene, 
 // output, the line on stdout and the row added to the report.
 core::Status write_tf_output(const RenderRequest& request, const Scene& scene, std::size_t k, const core::Image& image,
                              int repetitions, insitu::Ranks& ranks, nlohmann::json& row, nlohmann::json& report) {
-  PBVR_TRY(sum_counters(ranks, row, {"particles_drawn", "particles_capped", "particles_culled", "skipped_alpha_zero"}));
+  PBVR_TRY(sum_counters(ranks, row, {"particles_drawn", "particles_capped", "particles_culled", "skipped_alpha_zero", "samples_tested"}));
   if (ranks.size() > 1) {
     const insitu::CompositeStats& c = ranks.stats();
     row["ranks"] = ranks.size();

@@ -22,12 +22,16 @@ uint splat_drawn = 0u;
 uint splat_capped = 0u;
 uint splat_culled = 0u;
 uint splat_skipped = 0u;
+uint splat_tested = 0u;
 
 // Called by every thread that counted, in the same place.
 void flush_splat_counts() {
   uint drawn = subgroupAdd(splat_drawn), capped = subgroupAdd(splat_capped);
   uint culled = subgroupAdd(splat_culled), skipped = subgroupAdd(splat_skipped);
+  // In float: a subgroup's footprints may pass 2^32 samples, and a statistic needs no more.
+  float tested = subgroupAdd(float(splat_tested));
   if (!subgroupElect()) return;
+  if (tested != 0.0) atomicAdd(counters.samples_tested, uint64_t(tested));
   if (drawn != 0u) atomicAdd(counters.drawn, uint64_t(drawn));
   if (capped != 0u) atomicAdd(counters.capped, uint64_t(capped));
   if (culled != 0u) atomicAdd(counters.culled, uint64_t(culled));
@@ -44,6 +48,7 @@ void splat(vec3 center, float radius, uint payload, uint k, int inline_side) {
   }
   if (counting) ++splat_drawn;
   if (f.y0 > f.y1) return;  // not in this band
+  if (f.x0 <= f.x1) splat_tested += uint(f.x1 - f.x0 + 1) * uint(f.y1 - f.y0 + 1);
   if (f.x1 - f.x0 >= inline_side || f.y1 - f.y0 >= inline_side) {
     // Queued; a queue too short for the pass is seen by the host, which enlarges it and runs
     // the pass again.

@@ -117,6 +117,8 @@ struct RenderCounters {
   uint64_t capped;
   uint64_t culled;
   uint64_t skipped_alpha;
+  uint64_t samples_tested;  // footprint samples tested for coverage (the splat's work: particles/s alone
+                            // hides their size)
   uint large;  // this pass: particles queued for large_splat.comp (may exceed the queue's length)
 };
 

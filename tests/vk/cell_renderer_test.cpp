@@ -276,6 +276,7 @@ TEST_F(CellRenderer, MixedCellTypesHomogeneous) {
 struct TwinComparison {
   int differing = 0;  // pixels whose coverage differs
   std::uint64_t drawn = 0;
+  std::uint64_t samples_tested = 0;
   double sigma_volume = 0.0;
   vk::CellRenderStats stats;
   double device_sigma_volume = 0.0;
@@ -314,7 +315,10 @@ TwinComparison compare_tinyzoo_with_cpu_twin(vk::Device& device, const core::Cam
       const std::uint32_t n = kernel.particles(count, e, static_cast<std::uint32_t>(rep));
       for (std::uint32_t k = 0; k < n; ++k) {
         const auto [center, scalar] = kernel.particle(count, e, static_cast<std::uint32_t>(rep), k);
-        out.drawn += kernel.splat(center, scalar, samples.data()) ? 1 : 0;
+        if (const auto tested = kernel.splat(center, scalar, samples.data())) {
+          ++out.drawn;
+          out.samples_tested += *tested;
+        }
       }
     }
     for (std::size_t i = 0; i < samples.size(); ++i) alpha[i] += samples[i].load() != ~std::uint64_t{0} ? 1.0 / o.repetitions : 0.0;
@@ -345,6 +349,7 @@ TEST_F(CellRenderer, AgreesWithItsCpuTwin) {
     const TwinComparison t = compare_tinyzoo_with_cpu_twin(device(), tinyzoo_camera(96, 64), options(0.25, 3), cells(sampler, 0.8));
     EXPECT_NEAR(t.device_sigma_volume, t.sigma_volume, 1e-5 * t.sigma_volume);
     EXPECT_EQ(t.stats.drawn, t.drawn);
+    EXPECT_EQ(t.stats.samples_tested, t.samples_tested);
     ASSERT_GT(t.drawn, 1000u);
     EXPECT_EQ(t.stats.large, 0u);
     EXPECT_LE(t.differing, 6) << "of 96x64 pixels, sampler " << static_cast<int>(sampler);

@@ -254,8 +254,10 @@ TEST_F(NodeRenderer, FieldsOnlyStepMatchesAFreshSetup) {
 // samples; only samples whose coverage test sits within float round-off of the boundary may
 // differ (transcendentals differ by ulps between the two).
 // Pixels whose coverage differs between the device and core::NodeKernel (the same
-// RenderParams, splatted on the CPU) over R repetitions at L = 1.
-int differing_from_cpu_twin(vk::Device& device, const Scene& s, const vk::RenderOptions& o, vk::RenderStats* stats) {
+// RenderParams, splatted on the CPU) over R repetitions at L = 1; `tested` gets the twin's
+// footprint samples.
+int differing_from_cpu_twin(vk::Device& device, const Scene& s, const vk::RenderOptions& o, vk::RenderStats* stats,
+                            std::uint64_t* tested) {
   auto particles = core::build_node_particles(s.mesh.view(), s.scalar, core::NodeVolume::dual, false);
   auto r = vk::NodeRenderer::create(device, *particles);
   const core::TransferTable table = core::tabulate(s.tf);
@@ -269,7 +271,7 @@ int differing_from_cpu_twin(vk::Device& device, const Scene& s, const vk::Render
   for (int rep = 0; rep < o.repetitions; ++rep) {
     for (auto& v : samples) v.store(~std::uint64_t{0});
     for (std::uint32_t n = 0; n < particles->nodes.size(); ++n) {
-      if (auto q = kernel.particle(n, static_cast<std::uint32_t>(rep))) kernel.splat(*q, n, samples.data());
+      if (auto q = kernel.particle(n, static_cast<std::uint32_t>(rep))) *tested += kernel.splat(*q, n, samples.data()).value_or(0);
     }
     for (std::size_t i = 0; i < pixels; ++i) alpha[i] += samples[i].load() != ~std::uint64_t{0} ? 1.0 / o.repetitions : 0.0;
   }
@@ -283,8 +285,11 @@ int differing_from_cpu_twin(vk::Device& device, const Scene& s, const vk::Render
 TEST_F(NodeRenderer, AgreesWithItsCpuTwin) {
   const Scene s(8, 64);
   vk::RenderStats stats;
-  EXPECT_LE(differing_from_cpu_twin(device(), s, options(s, 4), &stats), 4) << "of 64^2 pixels";
+  std::uint64_t tested = 0;
+  EXPECT_LE(differing_from_cpu_twin(device(), s, options(s, 4), &stats, &tested), 4) << "of 64^2 pixels";
   EXPECT_EQ(stats.large, 0u);
+  EXPECT_EQ(stats.samples_tested, tested);  // the splat's work, counted per subgroup
+  EXPECT_GT(tested, stats.drawn);
 }
 
 // Particles hundreds of pixels wide, many per thread: more loop iterations than llvmpipe runs
@@ -296,8 +301,11 @@ TEST_F(NodeRenderer, LargeParticlesAgreeWithTheCpuTwin) {
   vk::RenderOptions o = options(s, 8);
   o.radius_cap_pixels = 1000;
   vk::RenderStats stats;
-  EXPECT_LE(differing_from_cpu_twin(device(), s, o, &stats), 8) << "of 256^2 pixels";
+  std::uint64_t tested = 0;
+  EXPECT_LE(differing_from_cpu_twin(device(), s, o, &stats, &tested), 8) << "of 256^2 pixels";
   EXPECT_GT(stats.large, 0u);
+  // Large particles are counted when queued; a subgroup's sum is a float (exact to 2^24).
+  EXPECT_NEAR(static_cast<double>(stats.samples_tested), static_cast<double>(tested), 1e-6 * static_cast<double>(tested));
 }
 
 // Batches of repetitions (first_repetition) are the image's own repetitions: two batches of 4

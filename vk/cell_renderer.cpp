@@ -63,9 +63,9 @@ core::Result<std::unique_ptr<CellRenderer>> CellRenderer::create(Device& device,
                                                            std::array{cell_type, segmented, segment_log2}));
   PBVR_ASSIGN_OR_RETURN(r->rep_count_, create_compute_pipeline(device, shaders::cell_rep_count, 4, sizeof(gpu::PassConstants),
                                                                std::array{segmented, segment_log2}));
-  PBVR_ASSIGN_OR_RETURN(r->scan_blocks_, create_compute_pipeline(device, shaders::cell_scan_blocks, 1, sizeof(gpu::PassConstants),
+  PBVR_ASSIGN_OR_RETURN(r->scan_blocks_, create_compute_pipeline(device, shaders::cell_scan_blocks, 2, sizeof(gpu::PassConstants),
                                                                  std::array{segmented, segment_log2}));
-  PBVR_ASSIGN_OR_RETURN(r->generate_, create_compute_pipeline(device, shaders::cell_generate, 7, sizeof(gpu::PassConstants),
+  PBVR_ASSIGN_OR_RETURN(r->generate_, create_compute_pipeline(device, shaders::cell_generate, 8, sizeof(gpu::PassConstants),
                                                               std::array{depth_test_constant(device), cell_type, segmented, segment_log2}));
   PBVR_ASSIGN_OR_RETURN(r->dispatch_, create_buffer(device, 16, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT,
                                                     MemoryUse::device));
@@ -74,7 +74,7 @@ core::Result<std::unique_ptr<CellRenderer>> CellRenderer::create(Device& device,
 }
 
 std::uint64_t CellRenderer::device_bytes() const {
-  std::uint64_t total = projector_->device_bytes() + dispatch_.bytes + sigma_table_.bytes;
+  std::uint64_t total = projector_->device_bytes() + dispatch_.bytes + buckets_.bytes + sigma_table_.bytes;
   for (const DeviceArray* a : {&nodes_, &cells_, &connectivity_, &counts_, &prefix_, &blocks_, &keys_}) total += a->bytes();
   return total;
 }
@@ -158,19 +158,30 @@ core::Result<core::Image> CellRenderer::render(const core::Camera& camera, const
     expected = most;
   }
   params.cell_radius = static_cast<float>(radius);
+  Device& device = projector_->device();
+  // The bucket index: one entry per PBVR_WORKGROUP_SIZE particles of a repetition, for the
+  // expected count with a margin (Poisson: beyond 8 standard deviations the last buckets are
+  // missing, and the search over them is only longer).
+  const double buckets = std::ceil((expected + 8.0 * std::sqrt(expected) + 1024.0) / PBVR_WORKGROUP_SIZE) + 2.0;
+  const auto bucket_bytes = static_cast<VkDeviceSize>(
+      std::min(buckets, static_cast<double>(device.caps.max_storage_buffer_range / sizeof(std::uint32_t)))) * sizeof(std::uint32_t);
+  if (buckets_.bytes < bucket_bytes) {
+    PBVR_ASSIGN_OR_RETURN(buckets_, create_buffer(device, bucket_bytes, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
+                                                  MemoryUse::device));
+  }
   const Buffer* count_buffers[] = {&projector_->params(), &projector_->table_buffer(), &projector_->counters(), &sigma_table_};
-  const Buffer* scan_buffers[] = {&dispatch_};
+  const Buffer* scan_buffers[] = {&dispatch_, &buckets_};
   const Buffer* generate_buffers[] = {&projector_->params(), &projector_->table_buffer(), &dispatch_, &projector_->samples(),
-                                      &projector_->counters(), &sigma_table_, &projector_->large_queue()};
+                                      &projector_->counters(), &sigma_table_, &projector_->large_queue(), &buckets_};
   const auto cell_total = static_cast<std::uint32_t>(cell_count_);
   const auto runs = static_cast<std::uint32_t>((cell_count_ + PBVR_CELL_RUN - 1) / PBVR_CELL_RUN);
-  Device& device = projector_->device();
   // One repetition per submission: its count, scan and generation.
   const Splat splat{[](const gpu::PassConstants& pass) { return SplatWork{pass.reps_in_pass, 1}; },
                     [&](VkCommandBuffer cmd, const gpu::PassConstants& pass, std::uint64_t first, std::uint64_t count) {
     for (auto b = static_cast<std::uint32_t>(first); b < first + count; ++b) {
       gpu::PassConstants rep{pass.repetition_base + b, pass.reps_in_pass, 0, cell_total, b};
       arrays_.fill(rep);
+      vkCmdFillBuffer(cmd, buckets_.handle, 0, VK_WHOLE_SIZE, PBVR_BUCKET_UNSET);
       rep_count_.dispatch(device, cmd, count_buffers, &rep, sizeof rep, groups_for(runs, PBVR_WORKGROUP_SIZE));
       compute_barrier(cmd);
       gpu::PassConstants scan{0, 0, 0, runs, 0};

@@ -2,7 +2,7 @@
 // create() uploads the cells once. A TF change uploads the table and re-runs the count pass (the
 // integral of sigma over every cell). Every repetition then (1) draws each cell's count afresh
 // (randomised rounding) with its prefix in its run of cells, (2) scans the run totals and writes the
-// repetition's particle count as an indirect dispatch, and (3) generates and splats one particle
+// repetition's particle count as an indirect dispatch and an index of the runs by particle, and (3) generates and splats one particle
 // per thread from (cell, repetition, index, seed): the regeneration the node mode avoids, with
 // nothing stored between repetitions beyond one repetition's per-cell prefixes.
 #pragma once
@@ -80,7 +80,7 @@ class CellRenderer {
   ComputePipeline count_, rep_count_, scan_blocks_, generate_;
   DeviceArray nodes_, cells_, connectivity_, counts_, prefix_, blocks_, keys_;
   ArrayTable arrays_;
-  Buffer dispatch_, sigma_table_;
+  Buffer dispatch_, buckets_, sigma_table_;
   std::uint64_t cell_count_ = 0;
   std::uint32_t cell_type_ = 0;  // the passes' specialisation: the cells' one VTK type, or 0
   bool cell_field_ = false;

@@ -11,6 +11,8 @@
 // Process 2 counts a repetition's particles in runs of this many consecutive cells, one thread
 // per run with a serial prefix (a workgroup scan's barriers cost lavapipe more than the counting).
 #define PBVR_CELL_RUN 16
+// A bucket of process 2's index (cell_scan_blocks.comp) that no run wrote.
+#define PBVR_BUCKET_UNSET 0xFFFFFFFFu
 
 // Loop iterations one shader invocation may spend, all its loops together. llvmpipe (lavapipe)
 // stops every loop of an invocation, silently, once the iterations of its SIMD group reach 65535

@@ -103,7 +103,6 @@ std::vector<glm::vec4> sigma_table(std::span<const glm::vec4> entries, double lo
     }
     moments[k] = m * width;
     total += moments[k].x;
-    out[1 + k] = glm::vec4(glm::vec3(moments[k]), static_cast<float>(method::f64::sigma_from_alpha(a0, dt)));
   }
   // The sparse table of the nodes' sigma.
   const std::uint32_t levels = method::f32::sigma_levels(n);

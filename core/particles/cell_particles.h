@@ -39,12 +39,12 @@ Status set_part_keys(CellParticles& particles, std::span<const std::int64_t> glo
 Status set_cell_scalars(CellParticles& particles, const ScalarField& scalar);
 
 // The count pass's table for a TF table (entries' alpha, evenly spaced over [lo, hi]), laid out as
-// shaders/shared/method_body.h describes: per segment k the moments of sigma = -ln(1 - alpha) /
-// dt in the segment's local coordinate w in [0, 1] (integral of sigma, of sigma w, of sigma w^2
-// over s; double, 8-point Gauss: sigma is smooth where alpha is linear) and sigma at node k; the
-// sparse table of the nodes' sigma (any range's maximum from two reads); and the prefix sums of
-// the moments in 64-bit fixed point (any run of whole segments from two reads: O(1) per cell
-// whatever the number of segments its scalar range spans). The scale keeps every sum the pass
+// shaders/shared/method_body.h describes: the sparse table of the nodes' sigma = -ln(1 - alpha) /
+// dt (any range's maximum from two reads), and the prefix sums in 64-bit fixed point of each
+// segment's moments in its local coordinate w in [0, 1] (integral of sigma, of sigma w, of
+// sigma w^2 over s; double, 8-point Gauss: sigma is smooth where alpha is linear), so that any
+// run of whole segments is two reads: O(1) per cell whatever the number of segments its scalar
+// range spans. The scale keeps every sum the pass
 // forms below 2^63; its quantum is 2e-12 of the total for 1024 entries.
 std::vector<glm::vec4> sigma_table(std::span<const glm::vec4> entries, double lo, double hi, double dt);
 

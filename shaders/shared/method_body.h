@@ -43,13 +43,12 @@ PBVR_SHARED pbvr_real expected_cell_particles(pbvr_real sigma_volume, pbvr_real 
 // The sigma table of process 2's count pass (core::sigma_table builds it, cell_particle_body.h
 // reads it), in vec4 slots, for a TF table of n segments (n + 1 nodes):
 // - slot 0: (1 / the prefix sums' fixed-point scale, 0, 0, 0);
-// - slots 1 ... n: per segment k, the moments of sigma over it and sigma at node k;
 // - then a sparse table of the nodes' sigma: level l of node k, the largest sigma of nodes
 //   k ... k + 2^l - 1, in component l % 4 of slot sigma_levels_slot(n, l) + k;
 // - then per node k three int64 pairs: the sums over the segments below k of the fixed-point
 //   moments m0, k m0, k^2 m0, m1, k m1, m2, in that order (so a run of whole segments is a
 //   difference of two prefixes, exact in integers).
 PBVR_SHARED uint sigma_levels(uint n) { return uint(findMSB(n + 1u)) + 1u; }
-PBVR_SHARED uint sigma_levels_slot(uint n, uint level) { return 1u + n + (level >> 2u) * (n + 1u); }
+PBVR_SHARED uint sigma_levels_slot(uint n, uint level) { return 1u + (level >> 2u) * (n + 1u); }
 PBVR_SHARED uint sigma_prefix_slot(uint n, uint node) { return sigma_levels_slot(n, sigma_levels(n) + 3u) + 3u * node; }
 PBVR_SHARED uint sigma_table_slots(uint n) { return sigma_prefix_slot(n, n + 1u); }

@@ -481,6 +481,16 @@ std::vector<double> TransferFunction::breakpoints() const {
   return out;
 }
 
+std::string preset_json(const TransferFunction& tf) {
+  constexpr std::array<const char*, 4> kSpaceNames{"RGB", "HSV", "Lab", "Diverging"};  // ColorSpace order
+  json rgb = json::array(), points = json::array();
+  for (const ColorPoint& c : tf.colors) rgb.insert(rgb.end(), {c.s, c.srgb.r, c.srgb.g, c.srgb.b});
+  for (const OpacityPoint& o : tf.opacity) points.insert(points.end(), {o.s, o.alpha, o.midpoint, o.sharpness});
+  const json preset = {{"Name", tf.name}, {"ColorSpace", kSpaceNames[static_cast<std::size_t>(tf.color_space)]},
+                       {"RGBPoints", std::move(rgb)}, {"Points", std::move(points)}};
+  return json::array({preset}).dump(1) + "\n";
+}
+
 Result<TransferFunction> parse_transfer_function(std::string_view json_text, std::string_view source,
                                                  std::string_view preset, std::vector<std::string>* notes) {
   const std::string file(source);

@@ -78,6 +78,11 @@ struct TransferFunction {
 Result<TransferFunction> parse_transfer_function(std::string_view json_text, std::string_view source,
                                                  std::string_view preset = {}, std::vector<std::string>* notes = nullptr);
 
+// `tf` as ParaView preset JSON (a list of one preset, as ParaView exports), which
+// parse_transfer_function reads back to the same points, names and colour space; the
+// convention is not a preset's (the reader sets it).
+std::string preset_json(const TransferFunction& tf);
+
 // The largest TF file pbvr reads (ParaView preset collections are a few MB): a file named by
 // mistake, or a symlink to a device, is refused instead of read whole.
 inline constexpr std::uintmax_t kMaxTransferFunctionFileBytes = std::uintmax_t{64} << 20;

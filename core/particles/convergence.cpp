@@ -149,21 +149,23 @@ Result<ErrorOutcome> render_to_error(const std::function<Result<Image>(int, int)
     out.bias_rmse = std::sqrt(bias);
     out.estimated_rmse = std::sqrt(noise * noise + bias);
     out.estimates.push_back(out.estimated_rmse);
+    // The noise left at max_repetitions (falling as 1/R in square).
+    const double at_most = noise * noise * out.repetitions / target.max_repetitions;
+    out.rmse_at_cap = std::sqrt(bias + at_most);
     if (stats.batches() < target.min_batches) continue;
     if (out.estimated_rmse <= target.rmse) {
       out.reached = true;
       out.bias_limited = false;
+      out.rmse_at_cap = out.estimated_rmse;
       break;
     }
-    // A step that may give way does once the bias plus the noise left at max_repetitions (the
-    // noise falling as 1/R in square) exceeds the target, or the bias surely takes kBiasShare of
-    // its square. The last resort stops only when even the bias's lower bound (less two standard
-    // errors) leaves the target out of reach at max_repetitions.
     const double squared = target.rmse * target.rmse;
-    const double at_most = noise * noise * out.repetitions / target.max_repetitions;
-    const bool out_of_reach = bias_low + at_most > squared;
     out.bias_limited = target.probe != nullptr && (bias + at_most > squared || bias_low > kBiasShare * squared);
-    if (target.probe != nullptr && (target.give_up_on_bias ? out.bias_limited : out_of_reach)) break;
+    if (target.probe == nullptr) continue;
+    using Stop = ErrorTarget::Stop;
+    if (target.stop == Stop::give_way && out.bias_limited) break;
+    if (target.stop == Stop::out_of_reach && bias_low + at_most > squared) break;
+    if (target.stop == Stop::diminishing && noise * noise < 0.25 * bias_low) break;
   }
   out.image = stats.mean();
   return out;

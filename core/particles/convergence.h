@@ -69,14 +69,18 @@ struct ErrorTarget {
   int min_batches = 4;         // before the estimate is trusted (its relative spread ~ 1/sqrt(2 (n - 1) pixels))
   int max_repetitions = 4096;  // stop here even if the target is not reached
   // Called after the second batch when `probe` has no pixels: fills its pixels (choose_probe_pixels)
-  // and exact values. With a probe the estimate is the noise plus the probe's bias, and the loop
-  // gives up early (bias_limited) once the bias alone, less two standard errors, takes more than
-  // kBiasShare of the target's square, or the bias plus the noise left at max_repetitions would
-  // exceed it: more repetitions cannot buy that back. Without give_up_on_bias it stops only when
-  // the bias's lower bound plus that noise exceeds the target.
+  // and exact values. With a probe the estimate is the noise plus the probe's bias, and `stop`
+  // says when the loop ends short of the target (bias_limited says whether the bias takes it):
+  // - give_way: once the bias alone, less two standard errors, takes more than kBiasShare of the
+  //   target's square, or the bias plus the noise left at max_repetitions would exceed it (more
+  //   repetitions cannot buy that back; another method may);
+  // - out_of_reach (the last method): only when the bias's lower bound plus that noise exceeds it;
+  // - diminishing (the best image a method can give): only at max_repetitions, or once the noise
+  //   is under half the bias's lower bound (more repetitions would lower the error by under 12 %).
+  enum class Stop { give_way, out_of_reach, diminishing };
   ExactProbe* probe = nullptr;
   std::function<Status(const BatchStatistics&, ExactProbe&)> fill_probe;
-  bool give_up_on_bias = true;  // false (the last resort): stop only once the target is out of reach
+  Stop stop = Stop::give_way;
 };
 inline constexpr double kBiasShare = 0.5;
 
@@ -84,6 +88,9 @@ struct ErrorOutcome {
   Image image;
   int repetitions = 0;
   double estimated_rmse = 0.0;
+  // The error expected at max_repetitions, the noise falling as 1/sqrt(R): what this method could
+  // still reach (the estimate where it was reached).
+  double rmse_at_cap = 0.0;
   bool reached = false;
   bool bias_limited = false;      // stopped because the bias alone exceeds the target's share
   double noise_rmse = 0.0;        // the estimate's parts: the batch spread over the image ...

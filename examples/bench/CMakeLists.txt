@@ -1,6 +1,6 @@
 # Benchmarks (not tests): warm-up, several runs, medians, a JSON report.
 # The benchmarks run as the pbvr command does (examples/cli/huge_pages.h).
-add_library(pbvr_bench_util STATIC bench_util.cpp ../cli/huge_pages.cpp)
+add_library(pbvr_bench_util STATIC bench_util.cpp stability_scenes.cpp ../cli/huge_pages.cpp)
 pbvr_target(pbvr_bench_util)
 target_link_libraries(pbvr_bench_util PUBLIC pbvr_core nlohmann_json::nlohmann_json)
 
@@ -53,3 +53,8 @@ target_link_libraries(pbvr_bench_scale PRIVATE pbvr_bench_util pbvr_vk)
 add_executable(pbvr_bench_box write_box.cpp)
 pbvr_target(pbvr_bench_box)
 target_link_libraries(pbvr_bench_box PRIVATE pbvr_bench_util)
+
+# The stability suite's scenes as files, for benchmarks that run the pbvr command (auto_bench.py).
+add_executable(pbvr_bench_stability write_stability.cpp)
+pbvr_target(pbvr_bench_stability)
+target_link_libraries(pbvr_bench_stability PRIVATE pbvr_bench_util)

@@ -278,7 +278,8 @@ core::Status set_up_cell_mode(RenderRequest& request, const Scene& scene, const 
   setup["cells_without_particles"] = particles->unusable_cells - particles->ghost_cells;
   r.cell_mode.set_table = [&r](const core::TransferTable& t) { return r.cell->set_transfer_function(t); };
   r.mode = &r.cell_mode;
-  r.cell_mode.render = [&r, &scene, &request, &cells, &ranks](nlohmann::json& row) -> core::Result<core::Image> {
+  // The budget's note once per radius it sets, not once per batch of --auto.
+  r.cell_mode.render = [&r, &scene, &request, &cells, &ranks, noted_radius = 0.0](nlohmann::json& row) mutable -> core::Result<core::Image> {
     vk::CellRenderStats stats;
     auto image = r.cell->render(scene.camera, request.render, cells, &stats);
     row.update(stats_json(stats));
@@ -286,8 +287,12 @@ core::Status set_up_cell_mode(RenderRequest& request, const Scene& scene, const 
     row["expected_particles_per_repetition"] = stats.expected_particles;
     row["particle_radius"] = stats.radius;
     row["budget_applied"] = stats.budget_applied;
-    if (stats.budget_applied && ranks.root()) {
-      std::cerr << "pbvr: --max-particles " << cells.max_particles << " bites: radius enlarged to " << stats.radius << "\n";
+    if (stats.budget_applied && ranks.root() && stats.radius != noted_radius) {
+      noted_radius = stats.radius;
+      std::cerr << "pbvr: "
+                << (cells.max_particles == 0 ? core::cat("the particle budget (", vk::kAutoParticlesPerSample, " per sample; --max-particles raises it)")
+                                             : core::cat("--max-particles ", cells.max_particles))
+                << " enlarged the radius to " << stats.radius << "\n";
     }
     return image;
   };
@@ -345,10 +350,29 @@ core::Status sum_counters(insitu::Ranks& ranks, nlohmann::json& object, std::ini
   return core::Status::success();
 }
 
+// What kept --auto's outcome from its target, and what may help: the bias (of node particles, of
+// the radius the budget set, or of the radius asked for) and the noise left at the repetitions' cap.
+std::string auto_shortfall(const core::ErrorOutcome& outcome, double target, bool node, bool budget_applied) {
+  std::vector<std::string> parts;
+  const double squared = target * target;
+  if (outcome.bias_rmse * outcome.bias_rmse > core::kBiasShare * squared) {
+    parts.push_back(node             ? "the bias limits it: --mode cell"
+                    : budget_applied ? "the bias limits it: the particle budget enlarged the radius; raise --max-particles"
+                                     : "the bias limits it: a smaller --radius-pixels");
+  }
+  if (outcome.noise_rmse * outcome.noise_rmse > (1.0 - core::kBiasShare) * squared || parts.empty()) parts.push_back("raise --repetitions");
+  std::string text;
+  for (const std::string& p : parts) text += (text.empty() ? "" : "; ") + p;
+  return text;
+}
+
 // --auto on one TF: each step of request.auto_steps rendered in batches until one reaches the target; a
 // step whose bias takes the target gives way to the next. The last step's image is returned. The
 // error is measured against the exact probe: the reference integral at kAutoProbePixels pixels.
 constexpr int kAutoProbePixels = 4096;
+// A target out of every step's reach: the best step renders on when it is expected to end at
+// most this share of the lowest estimate so far.
+constexpr double kAutoBestEffortGain = 0.9;
 
 core::Result<core::Image> render_to_target(RenderRequest& request, const Scene& scene, const core::TransferFunction& tf,
                                            const core::TransferTable& table, insitu::Ranks& ranks, Renderers& r,
@@ -373,15 +397,17 @@ core::Result<core::Image> render_to_target(RenderRequest& request, const Scene& 
     return core::Status::success();
   };
   nlohmann::json attempts = nlohmann::json::array();
-  std::optional<core::ErrorOutcome> outcome, best;  // the last step's, the lowest estimate's
-  std::size_t best_step = 0;
+  std::optional<core::ErrorOutcome> outcome, best;  // the last attempt's, the lowest estimate's
+  std::size_t best_attempt = 0;
+  std::vector<std::pair<std::size_t, double>> at_cap;  // per attempt: its step, its error expected at the cap
   const auto started = Clock::now();
-  for (std::size_t k = 0; k < request.auto_steps.size(); ++k) {
+  // Renders step k until `stop` ends it and records the attempt.
+  const auto attempt_step = [&](std::size_t k, core::ErrorTarget::Stop stop) -> core::Status {
     const AutoStep& step = request.auto_steps[k];
     PBVR_TRY(select_auto_step(request, scene, ranks, r, table, step, report));
     probe = core::ExactProbe{};
     const auto step_started = Clock::now();
-    target.give_up_on_bias = k + 1 < request.auto_steps.size();
+    target.stop = stop;
     const vk::RenderOptions batch = render;
     auto rendered = core::render_to_error(
         [&](int first, int count) {
@@ -399,19 +425,28 @@ core::Result<core::Image> render_to_target(RenderRequest& request, const Scene& 
                               {"estimated_rmse", outcome->estimated_rmse},
                               {"noise_rmse", outcome->noise_rmse},
                               {"bias_rmse", outcome->bias_rmse},
+                              {"rmse_at_cap", outcome->rmse_at_cap},
                               {"reached", outcome->reached},
                               {"bias_limited", outcome->bias_limited},
+                              {"best_effort", stop == core::ErrorTarget::Stop::diminishing},
                               {"seconds", since(step_started)}};
     if (step.cell) {
       attempt["radius_pixels"] = step.radius_pixels;
       attempt["sampler"] = step.sampler == vk::Sampler::uniform ? "uniform" : step.sampler == vk::Sampler::metropolis ? "metropolis" : "rejection";
     }
+    at_cap.emplace_back(k, outcome->rmse_at_cap);
     attempts.push_back(attempt);
     if (!best || outcome->estimated_rmse < best->estimated_rmse) {
       best = outcome;
-      best_step = k;
+      best_attempt = attempts.size() - 1;
     }
-    if (!outcome->bias_limited || k + 1 == request.auto_steps.size()) break;
+    return core::Status::success();
+  };
+  using Stop = core::ErrorTarget::Stop;
+  for (std::size_t k = 0; k < request.auto_steps.size(); ++k) {
+    const bool last = k + 1 == request.auto_steps.size();
+    PBVR_TRY(attempt_step(k, last ? Stop::out_of_reach : Stop::give_way));
+    if (!outcome->bias_limited || last) break;
     if (ranks.root()) {
       std::cerr << "pbvr: --auto " << target.rmse << ": the " << request.mode << " mode's bias (about " << outcome->bias_rmse
                 << " RMSE) takes the target; trying " << (request.auto_steps[k + 1].cell ? "cell particles" : "node particles")
@@ -419,14 +454,28 @@ core::Result<core::Image> render_to_target(RenderRequest& request, const Scene& 
                 << "\n";
     }
   }
+  // Out of every step's reach: the steps stopped as soon as that was clear, so the one expected
+  // to come closest at the cap renders on until more repetitions stop paying (its best image).
+  if (!outcome->reached) {
+    const auto promising = std::min_element(at_cap.begin(), at_cap.end(), [](const auto& a, const auto& b) { return a.second < b.second; });
+    if (promising->second < kAutoBestEffortGain * best->estimated_rmse) {
+      const std::size_t k = promising->first;
+      if (ranks.root()) {
+        std::cerr << "pbvr: --auto " << target.rmse << ": out of reach; rendering on with the attempt expected to come closest (about "
+                  << promising->second << " RMSE at " << target.max_repetitions << " repetitions)\n";
+      }
+      PBVR_TRY(attempt_step(k, Stop::diminishing));
+    }
+  }
   // A target no step reached: the image of the lowest estimate.
   if (!outcome->reached) outcome = std::move(best);
   render = requested;
   repetitions = outcome->repetitions;
-  const nlohmann::json& chosen = attempts[outcome->reached ? attempts.size() - 1 : best_step];
+  const std::size_t chosen_attempt = outcome->reached ? attempts.size() - 1 : best_attempt;
+  const nlohmann::json& chosen = attempts[chosen_attempt];
   row["auto"] = {{"target_rmse", target.rmse},
                  {"mode", chosen["mode"]},
-                 {"chosen_attempt", outcome->reached ? attempts.size() - 1 : best_step},
+                 {"chosen_attempt", chosen_attempt},
                  {"repetitions", outcome->repetitions},
                  {"estimated_rmse", outcome->estimated_rmse},
                  {"noise_rmse", outcome->noise_rmse},
@@ -443,9 +492,7 @@ core::Result<core::Image> render_to_target(RenderRequest& request, const Scene& 
   if (!outcome->reached && ranks.root()) {
     std::cerr << "pbvr: --auto " << target.rmse << ": estimated RMSE " << outcome->estimated_rmse << " (noise "
               << outcome->noise_rmse << ", bias " << outcome->bias_rmse << ") after " << outcome->repetitions << " repetitions"
-              << (outcome->bias_rmse * outcome->bias_rmse > core::kBiasShare * target.rmse * target.rmse
-                      ? " (the bias limits it: a smaller --radius-pixels, or --mode cell)\n"
-                      : " (raise --repetitions)\n");
+              << " (" << auto_shortfall(*outcome, target.rmse, chosen["mode"] == "node", row.value("budget_applied", false)) << ")\n";
   }
   return std::move(outcome->image);
 }

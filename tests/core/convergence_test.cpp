@@ -133,6 +133,41 @@ TEST(RenderToError, TheProbeSeesTheBias) {
   }
 }
 
+// A bias beyond the target (0.021 against 0.015): the last method stops as soon as that is sure;
+// the best effort renders on until the noise is under half the bias, and no further.
+TEST(RenderToError, BestEffortStopsWhereRepetitionsStopPaying) {
+  for (const auto stop : {ErrorTarget::Stop::out_of_reach, ErrorTarget::Stop::diminishing}) {
+    Biased render;
+    render.offset = 0.06f;
+    ExactProbe probe;
+    ErrorTarget target;
+    target.rmse = 0.015;
+    target.max_repetitions = 1024;
+    target.probe = &probe;
+    target.stop = stop;
+    target.fill_probe = [](const BatchStatistics& stats, ExactProbe& p) {
+      p = stats.choose_probe_pixels(1024, 3);
+      p.values.assign(p.pixels.size(), glm::vec4(0.5f, 0.5f, 0.5f, 1.0f));
+      return Status::success();
+    };
+    const auto out = render_to_error(std::ref(render), target);
+    ASSERT_TRUE(out.ok()) << out.status().message;
+    EXPECT_FALSE(out->reached);
+    EXPECT_TRUE(out->bias_limited);
+    const double bias = 0.06 * std::sqrt(8.0 / 64.0);
+    EXPECT_NEAR(out->rmse_at_cap, std::sqrt(bias * bias + 0.01 / 1024.0), 0.1 * bias);
+    if (stop == ErrorTarget::Stop::out_of_reach) {
+      EXPECT_EQ(out->repetitions, 16);
+    } else {
+      // The noise 0.1 / sqrt(R) falls under half the bias (0.0106) from R = 89 on.
+      EXPECT_GE(out->repetitions, 72);
+      EXPECT_LE(out->repetitions, 128);
+      EXPECT_LT(out->noise_rmse, 0.5 * out->bias_rmse);
+      EXPECT_NEAR(true_rmse(out->image), std::sqrt(bias * bias + 0.01 / out->repetitions), 0.1 * bias);
+    }
+  }
+}
+
 // The probe estimator is unbiased however the pixels are drawn: on a fixed image with errors in
 // a few pixels, the mean over seeds of the probe's MSE is the image's MSE, and that of its noise
 // part the image's noise.

@@ -100,6 +100,32 @@ TEST(TransferFunctionParse, ReadsParaViewPresets) {
   EXPECT_EQ(cold.opacity[0].sharpness, 1.0);
 }
 
+// What preset_json writes reads back to the same function, bit for bit, in every colour space.
+TEST(TransferFunctionParse, WrittenPresetsReadBack) {
+  TransferFunction tf;
+  tf.name = "a \"quoted\" name";
+  tf.colors = {{2.5e-7, dvec3(1.0)}, {0.1, dvec3(0.3, 1.0 / 3.0, 0.7)}, {0.1, dvec3(0.0, 1.0, 0.5)}};
+  tf.opacity = {{-1.0 / 7.0, 0.25, 0.3, 0.9}, {0.1, 1.0 / 3.0, 0.5, 0.0}, {3.0, 0.0, 0.5, 1.0}};
+  for (const ColorSpace space : {ColorSpace::rgb, ColorSpace::hsv, ColorSpace::lab, ColorSpace::diverging}) {
+    tf.color_space = space;
+    const auto back = parsed(preset_json(tf));
+    EXPECT_EQ(back.name, tf.name);
+    EXPECT_EQ(back.color_space, space);
+    ASSERT_EQ(back.colors.size(), tf.colors.size());
+    for (std::size_t i = 0; i < tf.colors.size(); ++i) {
+      EXPECT_EQ(back.colors[i].s, tf.colors[i].s);
+      EXPECT_EQ(back.colors[i].srgb, tf.colors[i].srgb);
+    }
+    ASSERT_EQ(back.opacity.size(), tf.opacity.size());
+    for (std::size_t i = 0; i < tf.opacity.size(); ++i) {
+      EXPECT_EQ(back.opacity[i].s, tf.opacity[i].s);
+      EXPECT_EQ(back.opacity[i].alpha, tf.opacity[i].alpha);
+      EXPECT_EQ(back.opacity[i].midpoint, tf.opacity[i].midpoint);
+      EXPECT_EQ(back.opacity[i].sharpness, tf.opacity[i].sharpness);
+    }
+  }
+}
+
 TEST(TransferFunctionParse, ColorSpaceNames) {
   const std::vector<std::pair<std::string, ColorSpace>> cases = {
       {"RGB", ColorSpace::rgb}, {"HSV", ColorSpace::hsv},       {"Lab", ColorSpace::lab},

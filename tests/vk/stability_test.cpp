@@ -7,18 +7,14 @@
 
 #include <cmath>
 #include <algorithm>
-#include <functional>
 #include <iostream>
-#include <limits>
+#include <string_view>
 #include <tuple>
 
-#include <glm/geometric.hpp>
-
 #include "core/geometry/geometry.h"
-#include "core/mesh/generate.h"
 #include "core/particles/node_particles.h"
 #include "core/reference/reference.h"
-#include "examples/bench/bench_util.h"
+#include "examples/bench/stability_scenes.h"
 #include "tests/vk/vk_test_util.h"
 #include "vk/cell_renderer.h"
 #include "vk/node_renderer.h"
@@ -33,48 +29,20 @@ constexpr int kPixels = 96;
 constexpr int kRepetitions = 16;
 constexpr double kOverCovers = -1.0;  // an expect_close() bound: the method's known failure
 
-// A mesh with node field "T", a TF over [0, 1], a camera and dt.
-struct Case {
-  core::Mesh mesh;
-  core::TransferFunction tf = *core::builtin_preset("viridis");
-  core::Camera camera;
-  double dt = 0.0;
-  double radius_pixels = 1.0;  // cell particles
-  double radius_cap_pixels = 0.0;  // 0: the image diagonal
+using Case = bench::StabilityScene;
 
-  // Sets T from f(x) at every node, the default camera and dt = the mean edge.
-  void finish(const std::function<double(glm::dvec3)>& f) {
-    std::vector<double> t(static_cast<std::size_t>(mesh.node_count()));
-    const core::MeshView v = mesh.view();
-    for (std::int64_t i = 0; i < mesh.node_count(); ++i) t[i] = f(v.point(i));
-    mesh.fields.push_back({"T", core::Association::node, core::DataArray::from(t)});
-    if (mesh.cell_count() > 0) {
-      camera = core::default_camera(core::bounds(mesh.view()), kPixels, kPixels);
-      dt = core::mean_edge_length(mesh.view());
-    } else {
-      camera.width = camera.height = kPixels;
-      dt = 0.1;
-    }
-  }
-};
+// One of the shared scenes (examples/bench/stability_scenes.cpp) at the suite's size.
+Case scene(std::string_view name) {
+  auto s = bench::stability_scene(name, kPixels);
+  EXPECT_TRUE(s.ok()) << s.status().message;
+  return s.ok() ? std::move(s).value() : Case{};
+}
 
 // The bounds were measured over linear RGB (--color-space linear), as docs/accuracy.md's table
 // is: every render and reference here composites in linear light.
 core::TransferFunction linear_light(core::TransferFunction tf) {
   tf.convention = core::ColorConvention::linear;
   return tf;
-}
-
-double blob(glm::dvec3 p) {
-  const glm::dvec3 d = p - glm::dvec3(0.5, 0.45, 0.5);
-  return std::exp(-glm::dot(d, d) / 0.08);
-}
-
-Case box_case(int n, core::BoxCells cells = core::BoxCells::tetrahedra) {
-  Case c;
-  c.mesh = core::box_mesh({n, n, n}, glm::dvec3(0.0), glm::dvec3(1.0), cells);
-  c.finish(blob);
-  return c;
 }
 
 // What one method gave: the image or the error, and the particle counts.
@@ -99,7 +67,6 @@ class Stability : public VulkanTest {
     vk::RenderOptions o;
     o.repetitions = kRepetitions;
     o.dt = c.dt;
-    o.radius_cap_pixels = c.radius_cap_pixels;
     return o;
   }
   static Outcome reference(const Case& c) {
@@ -138,7 +105,6 @@ class Stability : public VulkanTest {
     if (!r.ok()) return {r.status(), {}};
     if (auto st = (*r)->set_transfer_function(core::tabulate(linear_light(c.tf))); !st.ok()) return {st, {}};
     vk::CellSettings settings;
-    settings.radius_pixels = c.radius_pixels;
     vk::CellRenderStats stats;
     out.image = (*r)->render(c.camera, options(c), settings, &stats);
     out.stats = stats;
@@ -182,49 +148,38 @@ class Stability : public VulkanTest {
 };
 
 // The baseline the other cases are read against.
-TEST_F(Stability, SmoothBlob) { expect_close(box_case(10), 38, 38); }
+TEST_F(Stability, SmoothBlob) { expect_close(scene("smooth_blob"), 38, 38); }
 
 // alpha -> 1 over most of the volume: particles opaque, the clamp at 1 - 1e-4 in the radius.
 TEST_F(Stability, OpacityNearOne) {
-  Case c = box_case(10);
-  for (auto& p : c.tf.opacity) p.alpha = 0.9999;
-  expect_close(c, 31, 39);
+  expect_close(scene("opacity_near_one"), 31, 39);
 }
 
 // An opaque TF: opacity 0.85 per dt over most of the field's range, where one particle per share
 // stops being a Poisson process (docs/method.md §3.4).
 TEST_F(Stability, OpaqueTf) {
-  Case c = box_case(10);
-  c.tf = bench::opaque_tf(c.tf);
-  expect_close(c, 42, 42);  // measured 44.2 and 44.6 dB
+  expect_close(scene("opaque_tf"), 42, 42);  // measured 44.2 and 44.6 dB
 }
 
 // Three narrow peaks of opacity, 2 % of the range wide each: node values rarely hit them.
 TEST_F(Stability, NarrowTfPeaks) {
-  Case c = box_case(10);
-  c.tf = bench::peaks_tf(c.tf);
-  expect_close(c, 41, 40);  // measured 42.8 and 42.1 dB (the background alone: 39.7)
+  expect_close(scene("narrow_peaks"), 41, 40);  // measured 42.8 and 42.1 dB (the background alone: 39.7)
 }
 
 // A 256-point TF (as KVS's are): opacity and colour oscillating over the range.
 TEST_F(Stability, TfOf256Points) {
-  Case c = box_case(10);
-  c.tf = bench::oscillating_tf();
-  expect_close(c, 30, 30);  // measured 32.4 and 32.3 dB
+  expect_close(scene("tf_256_points"), 30, 30);  // measured 32.4 and 32.3 dB
 }
 
 // dt a twentieth of the mean edge: each particle's opacity per dt is the same, so the extinction
 // is 20 times higher (small particles stand for much optical depth).
 TEST_F(Stability, DtMuchSmallerThanTheCells) {
-  Case c = box_case(10);
-  c.dt /= 20.0;
-  expect_close(c, 45, 46);  // measured 47.1 and 48.1 dB
+  expect_close(scene("dt_much_smaller"), 45, 46);  // measured 47.1 and 48.1 dB
 }
 
 // alpha = 0 everywhere: no particle, the background, no NaN.
 TEST_F(Stability, OpacityZeroEverywhere) {
-  Case c = box_case(6);
-  for (auto& p : c.tf.opacity) p.alpha = 0.0;
+  const Case c = scene("opacity_zero");
   expect_close(c, 200, 200);
   EXPECT_EQ(node(c).stats.drawn, 0u);
   EXPECT_EQ(cell(c).stats.drawn, 0u);
@@ -232,12 +187,7 @@ TEST_F(Stability, OpacityZeroEverywhere) {
 
 // Cell volumes over six orders of magnitude: spacing graded by 100 along each axis.
 TEST_F(Stability, StronglyGradedMesh) {
-  Case c;
-  c.mesh = core::box_mesh({12, 12, 12}, glm::dvec3(0.0), glm::dvec3(1.0), core::BoxCells::tetrahedra);
-  double* p = c.mesh.points.data_as<double>();
-  auto grade = [](double x) { return (std::pow(100.0, x) - 1.0) / 99.0; };  // spacing 1/99 .. 100/99 (x12)
-  for (std::int64_t i = 0; i < 3 * c.mesh.node_count(); ++i) p[i] = grade(p[i]);
-  c.finish(blob);
+  const Case c = scene("graded_mesh");
   const std::vector<double> v = core::cell_measures(c.mesh.view());
   const auto [lo, hi] = std::minmax_element(v.begin(), v.end());
   ASSERT_GT(*hi / *lo, 1e5);
@@ -247,34 +197,15 @@ TEST_F(Stability, StronglyGradedMesh) {
 // Zero-volume cells (four nodes of one face) and slivers (a node 1e-9 above a face) added to
 // the blob: they add no volume and no particles, and the reference sees through them.
 TEST_F(Stability, SliversAndZeroVolumeCells) {
-  Case c;
-  c.mesh = core::box_mesh({10, 10, 10}, glm::dvec3(0.0), glm::dvec3(1.0), core::BoxCells::tetrahedra);
-  const std::int64_t n = 11;
-  auto id = [n](std::int64_t i, std::int64_t j, std::int64_t k) { return i + n * (j + n * k); };
-  double* p = c.mesh.points.data_as<double>();
-  for (std::int64_t i = 1; i + 1 < n; i += 2) {
-    for (std::int64_t j = 1; j + 1 < n; j += 2) {
-      const std::int64_t flat[] = {id(i, j, 5), id(i + 1, j, 5), id(i, j + 1, 5), id(i + 1, j + 1, 5)};
-      c.mesh.add_cell(core::CellType::tetra, flat);
-    }
-  }
-  std::vector<double> points(p, p + 3 * c.mesh.node_count());
-  for (std::int64_t i = 1; i + 1 < n; i += 3) {
-    const std::int64_t a = id(i, i, 3), b = id(i + 1, i, 3), d = id(i, i + 1, 3);
-    points.insert(points.end(), {(static_cast<double>(i) + 0.3) / 10.0, (static_cast<double>(i) + 0.3) / 10.0, 0.3 + 1e-9});
-    const std::int64_t apex = static_cast<std::int64_t>(points.size() / 3) - 1;
-    const std::int64_t sliver[] = {a, b, d, apex};
-    c.mesh.add_cell(core::CellType::tetra, sliver);
-  }
-  c.mesh.points = core::DataArray::from(points, 3);
-  c.finish(blob);
+  const Case c = scene("slivers");
   expect_close(c, 38, 38);
 }
 
 // Every other cell in mirrored node order: |V| is used, so the image is that of the mesh as
 // written correctly; the reference's is the same to round-off.
 TEST_F(Stability, InvertedCells) {
-  Case c = box_case(10), upright = box_case(10);
+  Case c = scene("smooth_blob");
+  const Case upright = scene("smooth_blob");
   for (std::size_t e = 0; e < c.mesh.cell_types.size(); e += 2) {
     std::swap(c.mesh.connectivity[c.mesh.offsets[e]], c.mesh.connectivity[c.mesh.offsets[e] + 1]);
   }
@@ -286,38 +217,26 @@ TEST_F(Stability, InvertedCells) {
 // NaN and Inf scalars at a tenth of the nodes: node mode skips those nodes, cell mode the cells
 // touching them, the reference makes those cells transparent; no NaN reaches a pixel.
 TEST_F(Stability, NonFiniteScalars) {
-  Case c = box_case(10);
-  double* v = c.mesh.fields[0].data.data_as<double>();
-  for (std::int64_t i = 0; i < c.mesh.node_count(); i += 10) {
-    v[i] = i % 20 == 0 ? std::numeric_limits<double>::quiet_NaN() : std::numeric_limits<double>::infinity();
-  }
+  const Case c = scene("non_finite_scalars");
   expect_close(c, 33, 38);
 }
 
 // The eye at the blob's centre, looking along +z with a 60 degree view.
 TEST_F(Stability, CameraInsideTheVolume) {
-  Case c = box_case(10);
-  c.camera.eye = {0.5, 0.45, 0.5};
-  c.camera.target = {0.5, 0.45, 1.0};
-  c.camera.up = {0.0, 1.0, 0.0};
-  c.camera.fovy_degrees = 60.0;
+  const Case c = scene("camera_inside");
   // The one case where reading the TF at each particle loses (22.4 dB; at the node: 28.2 dB).
   expect_close(c, 21, 21);
 }
 
 // Zoomed in 1000 times: a pixel is 1e-3 of a cell, particles are far above the radius cap.
 TEST_F(Stability, ExtremeZoomIn) {
-  Case c = box_case(10);
-  c.camera.fovy_degrees /= 1000.0;
-  expect_close(c, 23, 21);
+  expect_close(scene("zoom_in"), 23, 21);
 }
 
 // Zoomed out: the blob covers a few pixels, and a cell particle of the default 1-pixel radius is
 // larger than the cells it is drawn in.
 TEST_F(Stability, ExtremeZoomOut) {
-  Case c = box_case(10);
-  c.camera.eye = c.camera.target + (c.camera.eye - c.camera.target) * 30.0;
-  expect_close(c, 73, kOverCovers);
+  expect_close(scene("zoom_out"), 73, kOverCovers);
 }
 
 // One tetrahedron and one hexahedron.
@@ -326,16 +245,8 @@ TEST_F(Stability, OneCell) {
   // about as large as the cell, carry the whole field; docs/method.md §5.6). With the TF read at
   // each particle they stay near the reference (19.2 and 26.2 dB); read at the node, they
   // over-cover.
-  for (const auto& [kind, node_db, cell_db] : {std::tuple{core::BoxCells::hexahedra, 18.0, 21.0},
-                                               std::tuple{core::BoxCells::tetrahedra, 24.0, 27.0}}) {
-    Case c;
-    c.mesh = core::box_mesh({1, 1, 1}, glm::dvec3(0.0), glm::dvec3(1.0), kind);
-    if (kind == core::BoxCells::tetrahedra) {
-      c.mesh.cell_types.resize(1);
-      c.mesh.offsets.resize(2);
-      c.mesh.connectivity.resize(4);
-    }
-    c.finish([](glm::dvec3 p) { return p.x; });
+  for (const auto& [name, node_db, cell_db] : {std::tuple{"one_hexahedron", 18.0, 21.0}, std::tuple{"one_tetrahedron", 24.0, 27.0}}) {
+    const Case c = scene(name);
     expect_close(c, node_db, cell_db);
     const Outcome at_node = node(c, false);
     ASSERT_TRUE(at_node.image.ok()) << at_node.image.status().message;
@@ -347,7 +258,7 @@ TEST_F(Stability, OneCell) {
 TEST_F(Stability, EmptyMesh) {
   Case c;
   c.mesh.points = core::DataArray::make(core::ScalarType::float64, 3, 0);
-  c.finish(blob);
+  bench::finish_scene(c, bench::stability_blob, kPixels);
   for (const auto& [name, out] : {std::pair{"reference", reference(c)}, std::pair{"node", node(c)}, std::pair{"cell", cell(c)}}) {
     ASSERT_TRUE(out.image.ok()) << name << ": " << out.image.status().message;
     EXPECT_EQ(out.stats.drawn, 0u) << name;
@@ -389,7 +300,7 @@ TEST_F(Stability, SurfaceCellsOnly) {
       c.mesh.add_cell(core::CellType::quad, quad);
     }
   }
-  c.finish(blob);
+  bench::finish_scene(c, bench::stability_blob, kPixels);
   expect_lower_dimensional(reference(c), node(c), cell(c));
 }
 
@@ -404,7 +315,7 @@ TEST_F(Stability, LineCellsOnly) {
       c.mesh.add_cell(core::CellType::line, line);
     }
   }
-  c.finish(blob);
+  bench::finish_scene(c, bench::stability_blob, kPixels);
   expect_lower_dimensional(reference(c), node(c), cell(c));
 }
 

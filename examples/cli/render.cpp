@@ -115,6 +115,9 @@ struct AutoStep {
   int subpixel_level = 1;
   double radius_pixels = 1.0;
   vk::Sampler sampler = vk::Sampler::metropolis;
+  // The particle budget per sample, times vk::kAutoParticlesPerSample (without --max-particles):
+  // a step of half the radius gets four times the budget, or the budget would enlarge it again.
+  double budget_scale = 1.0;
 };
 
 struct RenderRequest {
@@ -148,7 +151,7 @@ std::vector<AutoStep> auto_steps(const RenderRequest& r) {
   for (int k = 0; k < radii; ++k) {
     const int l = r.args.has("subpixel") || k == 0 ? level(true) : 1;
     steps.push_back({true, l, r.choice.cells.radius_pixels / double(1 << k),
-                     r.args.has("sampler") ? r.choice.cells.sampler : vk::Sampler::metropolis});
+                     r.args.has("sampler") ? r.choice.cells.sampler : vk::Sampler::metropolis, double(1 << (2 * k))});
   }
   return steps;
 }
@@ -290,8 +293,10 @@ core::Status set_up_cell_mode(RenderRequest& request, const Scene& scene, const 
     if (stats.budget_applied && ranks.root() && stats.radius != noted_radius) {
       noted_radius = stats.radius;
       std::cerr << "pbvr: "
-                << (cells.max_particles == 0 ? core::cat("the particle budget (", vk::kAutoParticlesPerSample, " per sample; --max-particles raises it)")
-                                             : core::cat("--max-particles ", cells.max_particles))
+                << (request.args.has("max-particles") ? core::cat("--max-particles ", cells.max_particles)
+                    : cells.max_particles == 0
+                        ? core::cat("the particle budget (", vk::kAutoParticlesPerSample, " per sample; --max-particles raises it)")
+                        : core::cat("the particle budget (", cells.max_particles, " per repetition; --max-particles sets it)"))
                 << " enlarged the radius to " << stats.radius << "\n";
     }
     return image;
@@ -336,6 +341,13 @@ core::Status select_auto_step(RenderRequest& request, const Scene& scene, insitu
   if (step.cell) {
     request.choice.cells.radius_pixels = step.radius_pixels;
     request.choice.cells.sampler = step.sampler;
+    if (!request.args.has("max-particles")) {
+      const double samples = double(scene.camera.width) * scene.camera.height * step.subpixel_level * step.subpixel_level;
+      request.choice.cells.max_particles =
+          step.budget_scale > 1.0 ? static_cast<std::uint64_t>(std::min(step.budget_scale * vk::kAutoParticlesPerSample * samples,
+                                                                        static_cast<double>(vk::kMaxCellParticles)))
+                                  : 0;
+    }
   }
   request.render.subpixel_level = step.subpixel_level;
   return r.mode->set_table(table);

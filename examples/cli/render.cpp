@@ -115,8 +115,9 @@ struct AutoStep {
   int subpixel_level = 1;
   double radius_pixels = 1.0;
   vk::Sampler sampler = vk::Sampler::metropolis;
-  // The particle budget per sample, times vk::kAutoParticlesPerSample (without --max-particles):
-  // a step of half the radius gets four times the budget, or the budget would enlarge it again.
+  // The step's particle budget as a multiple of the default (vk::kAutoParticlesPerSample per
+  // sample; --max-particles overrides it): a step of half the radius gets four times the budget,
+  // or the budget would enlarge it again.
   double budget_scale = 1.0;
 };
 
